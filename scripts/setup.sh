@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs every Debian package caoa needs (idempotent: a no-op when all are present) and builds
+# the project in Release into ./build. Usage: scripts/setup.sh [--no-build]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev libcli11-dev nlohmann-json3-dev libgoogle-glog-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libtorch-dev libopenblas0-pthread libopenblas-pthread-dev
+  libopen3d-dev libpcl-dev libnanoflann-dev libpng-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "[setup] installing: ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+else
+  echo "[setup] all ${#PACKAGES[@]} Debian packages present"
+fi
+
+if [ "${1:-}" != "--no-build" ]; then
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+  # Two compile jobs: translation units that include LibTorch take ~1 GB of memory each.
+  cmake --build build -j "${CAOA_JOBS:-$(nproc)}"
+fi

@@ -1,0 +1,17 @@
+# Command implementations (RunX parse options, then call library functions).
+set(CAOA_EXE_SOURCES commands.cc eval_command.cc)
+set(CAOA_EXE_DEPS caoa_eval caoa_nn CLI11::CLI11)
+foreach(optional caoa_sim caoa_render caoa_dataset)
+  if(TARGET ${optional})
+    list(APPEND CAOA_EXE_DEPS ${optional})
+  endif()
+endforeach()
+caoa_add_library(caoa_exe_lib SOURCES ${CAOA_EXE_SOURCES} DEPS ${CAOA_EXE_DEPS})
+
+add_executable(caoa caoa.cc)
+target_link_libraries(caoa PRIVATE caoa_exe_lib)
+set_target_properties(caoa PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+caoa_add_test(caoa_exe_test SOURCES caoa_test.cc DEPS caoa_exe_lib)
+if(CAOA_BUILD_TESTS)
+  target_compile_definitions(caoa_exe_test PRIVATE CAOA_BINARY="$<TARGET_FILE:caoa>")
+endif()

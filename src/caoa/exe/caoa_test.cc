@@ -1,0 +1,119 @@
+// End-to-end tests of the `caoa` binary: exit codes and messages as a user sees them.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <memory>
+
+#include "caoa/eval/scan2cad_benchmark.h"
+#include "caoa/exe/eval_command.h"
+#include "caoa/io/prediction_csv.h"
+#include "caoa/io/scan2cad.h"
+#include "caoa/testing/testing.h"
+#include "caoa/util/check.h"
+#include "caoa/util/file.h"
+
+namespace caoa {
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr.
+};
+
+RunResult RunCaoa(const std::string& arguments) {
+  const std::string command = std::string(CAOA_BINARY) + " " + arguments + " 2>&1";
+  RunResult result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+TEST(Caoa, HelpAndUnknownCommand) {
+  const RunResult help = RunCaoa("help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("eval"), std::string::npos);
+  const RunResult unknown = RunCaoa("frobnicate");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.output.find("unknown command"), std::string::npos);
+  EXPECT_EQ(RunCaoa("eval").exit_code, 2);  // Missing required options.
+}
+
+TEST(Caoa, VersionReportsOpenBlas) {
+  const RunResult version = RunCaoa("version");
+  EXPECT_EQ(version.exit_code, 0) << version.output;
+  EXPECT_NE(version.output.find("OpenBLAS"), std::string::npos);
+}
+
+class EvalCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ScanAnnotation scan;
+    scan.id_scan = "scene0005_00";
+    scan.world_from_scan = Pose9::FromWxyz(Eigen::Vector3d(1, 0, 0), {M_SQRT1_2, -M_SQRT1_2, 0, 0},
+                                           Eigen::Vector3d::Ones());
+    for (int i = 0; i < 3; ++i) {
+      AlignedModel model;
+      model.catid_cad = i == 2 ? "04379243" : "03001627";
+      model.id_cad = "model" + std::to_string(i);
+      model.world_from_cad = Pose9::FromWxyz(Eigen::Vector3d(i, 0, -i), {1, 0, 0, 0},
+                                             Eigen::Vector3d(0.5, 0.8, 0.5));
+      model.center = Eigen::Vector3d(0, 0.1, 0);
+      scan.aligned_models.push_back(model);
+    }
+    annotations_ = dir_.File("full_annotations.json");
+    appearances_ = dir_.File("cad_appearances.json");
+    WriteFullAnnotations(annotations_, {scan});
+    WriteCadAppearances(appearances_, AppearancesFromAnnotations({scan}));
+    CreateDirectories(dir_.File("pred"));
+    WritePredictionCsv(dir_.File("pred/scene0005_00.csv"), GroundTruthAsPredictions(scan));
+  }
+  std::string Args() const {
+    return "eval --annotations " + annotations_ + " --appearances " + appearances_ +
+           " --predictions " + dir_.File("pred");
+  }
+  ScopedTempDir dir_;
+  std::string annotations_, appearances_;
+};
+
+TEST_F(EvalCommand, GroundTruthScoresFullMarksAndWritesJson) {
+  const RunResult run = RunCaoa(Args() + " --output-json " + dir_.File("result.json"));
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("3/3 aligned"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("100.00 | 100.00 |"), std::string::npos) << run.output;
+  EXPECT_TRUE(FileExists(dir_.File("result.json")));
+}
+
+TEST_F(EvalCommand, MalformedCsvNamesTheFile) {
+  WriteTestFile(dir_.File("pred/scene0005_00.csv"), "header\n03001627,model0,1,2\n");
+  const RunResult run = RunCaoa(Args() + " --output-json " + dir_.File("result.json"));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("scene0005_00.csv"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("12 columns"), std::string::npos) << run.output;
+  EXPECT_FALSE(FileExists(dir_.File("result.json")));  // Nothing half-written.
+}
+
+TEST_F(EvalCommand, InvalidJsonAnnotations) {
+  WriteTestFile(annotations_, "[{\"id_scan\": ");
+  const RunResult run = RunCaoa(Args());
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("invalid JSON"), std::string::npos) << run.output;
+}
+
+TEST_F(EvalCommand, LibraryFunctionMatchesBinary) {
+  EvalCommandOptions options;
+  options.annotations = annotations_;
+  options.appearances = appearances_;
+  options.predictions = dir_.File("pred");
+  EXPECT_DOUBLE_EQ(RunEvalJob(options).InstanceAverage(), 1.0);
+  options.predictions = dir_.File("missing");
+  EXPECT_THROW(RunEvalJob(options), InputError);
+}
+
+}  // namespace
+}  // namespace caoa

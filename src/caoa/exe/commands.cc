@@ -1,0 +1,77 @@
+#include "caoa/exe/commands.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "caoa/nn/runtime.h"
+#include "caoa/util/check.h"
+#include "caoa/util/logging.h"
+#include "caoa/util/version.h"
+
+namespace caoa {
+
+const std::vector<Command>& AllCommands() {
+  static const std::vector<Command> kCommands = {
+      {"help", "List the subcommands", RunHelp},
+      {"version", "Print the version and the LibTorch / BLAS runtime", RunVersion},
+      {"eval", "Score Scan2CAD prediction CSVs exactly like the public benchmark", RunEval},
+  };
+  return kCommands;
+}
+
+int RunHelp(int, char**) {
+  std::printf("caoa %s: Completion-Assisted Object-CAD Alignment\n\n", CAOA_VERSION);
+  std::printf("usage: caoa <command> [options]   (caoa <command> --help for its options)\n\n");
+  for (const Command& command : AllCommands()) {
+    std::printf("  %-12s %s\n", command.name.c_str(), command.summary.c_str());
+  }
+  return 0;
+}
+
+int RunVersion(int argc, char** argv) {
+  CLI::App app("Print the version and the LibTorch / BLAS runtime", "caoa version");
+  bool measure = false;
+  app.add_flag("--measure", measure, "Also time a 1024^3 float matrix product");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    const int code = app.exit(error);
+    return code == 0 ? 0 : 2;
+  }
+  ConfigureTorchThreads(0);
+  const TorchRuntimeInfo info = ProbeTorchRuntime(measure);
+  std::printf("caoa %s\n", CAOA_VERSION);
+  std::printf("libtorch %s, %d threads\n", info.torch_version.c_str(), info.num_threads);
+  std::printf("blas %s (%s)\n", info.blas_library.empty() ? "not found" : info.blas_library.c_str(),
+              info.uses_openblas ? "OpenBLAS" : "NOT OpenBLAS: install libopenblas0-pthread");
+  if (measure) std::printf("matmul 1024^3 float: %.1f GFLOP/s\n", info.matmul_gflops);
+  return info.uses_openblas ? 0 : 1;
+}
+
+int RunCommandLine(int argc, char** argv) {
+  InitLogging(argc > 0 ? argv[0] : "caoa");
+  if (argc < 2) {
+    RunHelp(0, nullptr);
+    return 2;
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h") return RunHelp(0, nullptr);
+  if (name == "--version") return RunVersion(1, argv + 1);
+  for (const Command& command : AllCommands()) {
+    if (command.name != name) continue;
+    try {
+      return command.run(argc - 1, argv + 1);
+    } catch (const InputError& error) {
+      std::fprintf(stderr, "caoa %s: error: %s\n", name.c_str(), error.what());
+      return 2;
+    } catch (const std::exception& error) {
+      std::fprintf(stderr, "caoa %s: internal error: %s\n", name.c_str(), error.what());
+      return 3;
+    }
+  }
+  std::fprintf(stderr, "caoa: unknown command '%s' (see 'caoa help')\n", name.c_str());
+  return 2;
+}
+
+}  // namespace caoa

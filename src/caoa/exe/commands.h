@@ -1,0 +1,27 @@
+// The `caoa` command line: one binary, one subcommand per job. Each RunX(argc, argv) only parses
+// options (CLI11) and calls a testable library function; errors become messages and exit codes:
+//   0 success, 1 the job ran but reported failures, 2 bad input or usage, 3 internal error.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace caoa {
+
+struct Command {
+  std::string name;
+  std::string summary;
+  std::function<int(int, char**)> run;  // argv[0] is the subcommand name.
+};
+
+const std::vector<Command>& AllCommands();
+
+// Dispatches `caoa <command> [options]`; catches every exception.
+int RunCommandLine(int argc, char** argv);
+
+int RunHelp(int argc, char** argv);
+int RunVersion(int argc, char** argv);
+int RunEval(int argc, char** argv);
+
+}  // namespace caoa

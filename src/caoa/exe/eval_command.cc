@@ -1,0 +1,78 @@
+#include "caoa/exe/eval_command.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "caoa/exe/commands.h"
+#include "caoa/util/check.h"
+#include "caoa/util/file.h"
+#include "caoa/util/logging.h"
+
+namespace caoa {
+
+void EvalCommandOptions::Check() const {
+  CAOA_CHECK_INPUT(!annotations.empty(), "--annotations", "required");
+  CAOA_CHECK_INPUT(FileExists(annotations) || DirectoryExists(annotations), annotations,
+                   "annotations not found");
+  CAOA_CHECK_INPUT(appearances.empty() || FileExists(appearances), appearances,
+                   "cad_appearances file not found");
+  CAOA_CHECK_INPUT(DirectoryExists(predictions), predictions, "prediction folder not found");
+  benchmark.Check();
+}
+
+BenchmarkResult RunEvalJob(const EvalCommandOptions& options) {
+  options.Check();
+  const std::vector<ScanAnnotation> annotations = DirectoryExists(options.annotations)
+                                                      ? ReadS2cFolder(options.annotations)
+                                                      : ReadFullAnnotations(options.annotations);
+  CadAppearances appearances;
+  if (options.appearances.empty()) {
+    LOG(INFO) << "no --appearances given: using the models annotated in each scan";
+    appearances = AppearancesFromAnnotations(annotations);
+  } else {
+    appearances = ReadCadAppearances(options.appearances);
+  }
+  const auto predictions = ReadPredictionFolder(options.predictions);
+  CAOA_CHECK_INPUT(!predictions.empty(), options.predictions, "no .csv prediction files");
+  const BenchmarkResult result =
+      EvaluateBenchmark(annotations, appearances, predictions, options.benchmark);
+  for (const std::string& warning : result.warnings) LOG(WARNING) << warning;
+
+  const std::vector<std::pair<std::string, BenchmarkResult>> rows = {{options.label, result}};
+  std::printf("Scan2CAD benchmark: %d scans, %d/%d aligned (%d predictions, %d skipped)\n\n",
+              result.NumScans(), result.Aligned(), result.Total(), result.num_predictions,
+              result.num_predictions_skipped);
+  std::printf("All nine classes:\n\n%s\n", FormatBenchmarkTable(rows, TableLayout::kNineClasses).c_str());
+  std::printf("CAOA paper, Table 1 columns:\n\n%s", FormatBenchmarkTable(rows, TableLayout::kPaper).c_str());
+  if (!options.output_json.empty()) {
+    WriteFileAtomic(options.output_json, BenchmarkResultToJson(result, options.benchmark));
+    std::printf("\nwrote %s\n", options.output_json.c_str());
+  }
+  return result;
+}
+
+int RunEval(int argc, char** argv) {
+  EvalCommandOptions options;
+  CLI::App app("Score Scan2CAD prediction CSVs exactly like the public benchmark", "caoa eval");
+  app.add_option("--annotations", options.annotations,
+                 "full_annotations.json, or a folder of S2C-Completion per-scene JSON files")
+      ->required();
+  app.add_option("--appearances", options.appearances,
+                 "cad_appearances.json (default: derived from the annotations)");
+  app.add_option("--predictions", options.predictions, "folder of <scan>.csv")->required();
+  app.add_option("--output-json", options.output_json, "write the result as JSON here");
+  app.add_option("--label", options.label, "row label in the tables");
+  app.add_option("--max-translation", options.benchmark.max_translation_m, "metres (0.2)");
+  app.add_option("--max-rotation", options.benchmark.max_rotation_deg, "degrees (20)");
+  app.add_option("--max-scale", options.benchmark.max_scale_percent, "percent (20)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    const int code = app.exit(error);
+    return code == 0 ? 0 : 2;
+  }
+  RunEvalJob(options);
+  return 0;
+}
+
+}  // namespace caoa

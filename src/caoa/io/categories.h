@@ -1,0 +1,40 @@
+// ShapeNet synsets and the Scan2CAD benchmark classes.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace caoa {
+
+// The nine benchmark groups, in the order of the benchmark's per-class table.
+enum class BenchmarkClass {
+  kBathtub,
+  kBookshelf,
+  kCabinet,
+  kChair,
+  kDisplay,
+  kOther,
+  kSofa,
+  kTable,
+  kTrashBin,
+};
+constexpr int kNumBenchmarkClasses = 9;
+
+// Synset -> class ("02808440" -> kBathtub; unknown synsets -> kOther), as the public evaluator.
+BenchmarkClass BenchmarkClassOfSynset(const std::string& synset);
+// "bathtub", "bookshelf", "cabinet", "chair", "display", "other", "sofa", "table", "trashbin".
+const char* BenchmarkClassName(BenchmarkClass benchmark_class);
+// The CAOA paper's Table 1 short names ("bath", "bookshelf", ...).
+const char* PaperColumnName(BenchmarkClass benchmark_class);
+std::vector<BenchmarkClass> AllBenchmarkClasses();
+// The paper's Table 1 column set: bath, bookshelf, cabinet, chair, other, sofa, table.
+std::vector<BenchmarkClass> PaperTableClasses();
+
+// The synset of each non-"other" benchmark class ("" for kOther).
+const char* SynsetOfBenchmarkClass(BenchmarkClass benchmark_class);
+
+// Whether a ScanNet raw instance label is a plausible annotation of a CAD model of `synset`
+// (for example "nightstand" for a table, "stool" for a chair, "trashcan" for a trash bin).
+bool LabelAgreesWithSynset(const std::string& scannet_label, const std::string& synset);
+
+}  // namespace caoa

@@ -1,0 +1,55 @@
+#include "caoa/nn/runtime.h"
+
+#include <link.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <climits>
+#include <cstdlib>
+#include <thread>
+
+namespace caoa {
+
+void ConfigureTorchThreads(int num_threads) {
+  if (num_threads <= 0) num_threads = static_cast<int>(std::thread::hardware_concurrency());
+  torch::set_num_threads(std::max(1, num_threads));
+}
+
+namespace {
+int FindBlas(struct dl_phdr_info* info, size_t, void* data) {
+  const std::string name = info->dlpi_name ? info->dlpi_name : "";
+  if (name.find("libblas") != std::string::npos || name.find("openblas") != std::string::npos ||
+      name.find("libmkl") != std::string::npos) {
+    char resolved[PATH_MAX];
+    *static_cast<std::string*>(data) = realpath(name.c_str(), resolved) ? resolved : name;
+    return 1;
+  }
+  return 0;
+}
+}  // namespace
+
+TorchRuntimeInfo ProbeTorchRuntime(bool measure) {
+  TorchRuntimeInfo info;
+  info.torch_version = TORCH_VERSION;
+  info.num_threads = torch::get_num_threads();
+  // Run a product first so that a lazily loaded BLAS is mapped.
+  const torch::Tensor a = torch::rand({64, 64});
+  (void)torch::mm(a, a).sum().item<float>();
+  dl_iterate_phdr(FindBlas, &info.blas_library);
+  info.uses_openblas = info.blas_library.find("openblas") != std::string::npos;
+  if (measure) {
+    const int n = 1024;
+    const torch::Tensor x = torch::rand({n, n});
+    const torch::Tensor y = torch::rand({n, n});
+    (void)torch::mm(x, y);  // Warm-up.
+    const int repeats = 5;
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < repeats; ++i) (void)torch::mm(x, y);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    info.matmul_gflops = 2.0 * n * n * n * repeats / seconds / 1e9;
+  }
+  return info;
+}
+
+}  // namespace caoa

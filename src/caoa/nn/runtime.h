@@ -1,0 +1,22 @@
+// The LibTorch runtime: thread set-up and a check of which BLAS its matrix products use.
+// (Debian's LibTorch calls libblas.so.3; unless libopenblas0-pthread provides it, that is the
+// reference BLAS, about ten times slower.)
+#pragma once
+
+#include <string>
+
+namespace caoa {
+
+struct TorchRuntimeInfo {
+  std::string torch_version;
+  int num_threads = 1;
+  std::string blas_library;  // Resolved path of the loaded BLAS shared object ("" if none found).
+  bool uses_openblas = false;
+  double matmul_gflops = 0.0;  // Measured on a 1024^3 float product (only with measure = true).
+};
+
+// Sets LibTorch's intra-op threads (0 = all cores). LibTorch starts with one thread here.
+void ConfigureTorchThreads(int num_threads = 0);
+TorchRuntimeInfo ProbeTorchRuntime(bool measure);
+
+}  // namespace caoa
