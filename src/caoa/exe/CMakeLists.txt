@@ -1,12 +1,7 @@
-# Command implementations (RunX parse options, then call library functions).
-set(CAOA_EXE_SOURCES commands.cc eval_command.cc)
-set(CAOA_EXE_DEPS caoa_eval caoa_nn CLI11::CLI11)
-foreach(optional caoa_sim caoa_render caoa_dataset)
-  if(TARGET ${optional})
-    list(APPEND CAOA_EXE_DEPS ${optional})
-  endif()
-endforeach()
-caoa_add_library(caoa_exe_lib SOURCES ${CAOA_EXE_SOURCES} DEPS ${CAOA_EXE_DEPS})
+# Command implementations (each RunX parses options, then calls a library function).
+caoa_add_library(caoa_exe_lib
+  SOURCES commands.cc eval_command.cc simulate_command.cc pictures.cc
+  DEPS caoa_eval caoa_sim caoa_render caoa_nn CLI11::CLI11)
 
 add_executable(caoa caoa.cc)
 target_link_libraries(caoa PRIVATE caoa_exe_lib)

@@ -117,3 +117,24 @@ TEST_F(EvalCommand, LibraryFunctionMatchesBinary) {
 
 }  // namespace
 }  // namespace caoa
+
+namespace caoa {
+namespace {
+
+// The real S2C-Completion annotation of two scans, written as predictions by `caoa gt-to-csv`,
+// scores 100% through `caoa eval` (appearances derived from the annotation).
+TEST(Caoa, RealGroundTruthThroughCsvScoresFullMarks) {
+  CAOA_REQUIRE_REAL_DATA();
+  ScopedTempDir dir;
+  const std::string annotations = RealDataDir() + "/s2c_completion/per_scene";
+  const RunResult export_run = RunCaoa("gt-to-csv --annotations " + annotations + " --out " +
+                                       dir.File("pred") + " --scans scene0000_00,scene0430_00");
+  ASSERT_EQ(export_run.exit_code, 0) << export_run.output;
+  const RunResult eval = RunCaoa("eval --annotations " + annotations + " --predictions " +
+                                 dir.File("pred"));
+  EXPECT_EQ(eval.exit_code, 0) << eval.output;
+  EXPECT_NE(eval.output.find("2 scans, 52/52 aligned"), std::string::npos) << eval.output;
+}
+
+}  // namespace
+}  // namespace caoa

@@ -15,7 +15,10 @@ const std::vector<Command>& AllCommands() {
   static const std::vector<Command> kCommands = {
       {"help", "List the subcommands", RunHelp},
       {"version", "Print the version and the LibTorch / BLAS runtime", RunVersion},
+      {"simulate", "Generate a simulated world (CAD library, rooms, RGB-D scans, annotations)",
+       RunSimulate},
       {"eval", "Score Scan2CAD prediction CSVs exactly like the public benchmark", RunEval},
+      {"gt-to-csv", "Write annotated ground truth as benchmark prediction CSVs", RunGtToCsv},
   };
   return kCommands;
 }

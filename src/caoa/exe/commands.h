@@ -23,5 +23,7 @@ int RunCommandLine(int argc, char** argv);
 int RunHelp(int argc, char** argv);
 int RunVersion(int argc, char** argv);
 int RunEval(int argc, char** argv);
+int RunSimulate(int argc, char** argv);
+int RunGtToCsv(int argc, char** argv);
 
 }  // namespace caoa

@@ -1,6 +1,7 @@
 #include "caoa/exe/eval_command.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 
 #include "caoa/exe/commands.h"
@@ -9,6 +10,12 @@
 #include "caoa/util/logging.h"
 
 namespace caoa {
+
+namespace {
+std::vector<ScanAnnotation> ReadAnnotations(const std::string& path) {
+  return DirectoryExists(path) ? ReadS2cFolder(path) : ReadFullAnnotations(path);
+}
+}  // namespace
 
 void EvalCommandOptions::Check() const {
   CAOA_CHECK_INPUT(!annotations.empty(), "--annotations", "required");
@@ -22,9 +29,7 @@ void EvalCommandOptions::Check() const {
 
 BenchmarkResult RunEvalJob(const EvalCommandOptions& options) {
   options.Check();
-  const std::vector<ScanAnnotation> annotations = DirectoryExists(options.annotations)
-                                                      ? ReadS2cFolder(options.annotations)
-                                                      : ReadFullAnnotations(options.annotations);
+  const std::vector<ScanAnnotation> annotations = ReadAnnotations(options.annotations);
   CadAppearances appearances;
   if (options.appearances.empty()) {
     LOG(INFO) << "no --appearances given: using the models annotated in each scan";
@@ -49,6 +54,45 @@ BenchmarkResult RunEvalJob(const EvalCommandOptions& options) {
     std::printf("\nwrote %s\n", options.output_json.c_str());
   }
   return result;
+}
+
+int WriteGroundTruthCsvs(const std::string& annotations, const std::string& out_dir,
+                         const std::vector<std::string>& only_scans) {
+  CAOA_CHECK_INPUT(FileExists(annotations) || DirectoryExists(annotations), annotations,
+                   "annotations not found");
+  CreateDirectories(out_dir);
+  int written = 0;
+  for (const ScanAnnotation& scan : ReadAnnotations(annotations)) {
+    if (!only_scans.empty() &&
+        std::find(only_scans.begin(), only_scans.end(), scan.id_scan) == only_scans.end()) {
+      continue;
+    }
+    WritePredictionCsv(JoinPaths(out_dir, scan.id_scan + ".csv"), GroundTruthAsPredictions(scan));
+    ++written;
+  }
+  CAOA_CHECK_INPUT(written > 0, annotations, "no matching scans");
+  return written;
+}
+
+int RunGtToCsv(int argc, char** argv) {
+  std::string annotations, out;
+  std::vector<std::string> scans;
+  CLI::App app("Write annotated ground truth as Scan2CAD benchmark prediction CSVs",
+               "caoa gt-to-csv");
+  app.add_option("--annotations", annotations,
+                 "full_annotations.json, or a folder of S2C-Completion per-scene JSON files")
+      ->required();
+  app.add_option("--out", out, "output folder for <scan>.csv")->required();
+  app.add_option("--scans", scans, "only these scan ids")->delimiter(',');
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    const int code = app.exit(error);
+    return code == 0 ? 0 : 2;
+  }
+  std::printf("wrote %d prediction files to %s\n", WriteGroundTruthCsvs(annotations, out, scans),
+              out.c_str());
+  return 0;
 }
 
 int RunEval(int argc, char** argv) {

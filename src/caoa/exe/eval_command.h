@@ -22,4 +22,10 @@ struct EvalCommandOptions {
 // Loads everything, scores, prints both table layouts to stdout, writes the JSON (atomically).
 BenchmarkResult RunEvalJob(const EvalCommandOptions& options);
 
+// Reads Scan2CAD annotations (full_annotations.json or a folder of S2C-Completion files) and
+// writes their ground truth as benchmark prediction CSVs (<out>/<scan>.csv), optionally only for
+// the scans listed. Returns the number of files written.
+int WriteGroundTruthCsvs(const std::string& annotations, const std::string& out_dir,
+                         const std::vector<std::string>& only_scans = {});
+
 }  // namespace caoa

@@ -1,0 +1,10 @@
+# Google Benchmark targets: run by hand (never by ctest), e.g. ./build/benchmarks/caoa_bench_geometry
+function(caoa_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark benchmark::benchmark_main)
+  target_compile_definitions(${name} PRIVATE CAOA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
+
+caoa_add_benchmark(caoa_bench_geometry SOURCES bench_geometry.cc DEPS caoa_geometry)
+caoa_add_benchmark(caoa_bench_io SOURCES bench_io.cc DEPS caoa_io)
