@@ -5,7 +5,7 @@ if(CAOA_BUILD_TESTS)
   target_compile_definitions(caoa_testing PUBLIC CAOA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
-foreach(module util geometry io eval render sim nn dataset exe)
+foreach(module util geometry io eval render sim nn dataset capcm align exe)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

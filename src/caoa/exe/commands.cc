@@ -19,6 +19,8 @@ const std::vector<Command>& AllCommands() {
        RunSimulate},
       {"eval", "Score Scan2CAD prediction CSVs exactly like the public benchmark", RunEval},
       {"gt-to-csv", "Write annotated ground truth as benchmark prediction CSVs", RunGtToCsv},
+      {"dataset", "Build completion datasets: s2c | sn-indoor | pcn | shapenet55 | shapenet34 | view",
+       RunDataset},
   };
   return kCommands;
 }
@@ -50,6 +52,37 @@ int RunVersion(int argc, char** argv) {
               info.uses_openblas ? "OpenBLAS" : "NOT OpenBLAS: install libopenblas0-pthread");
   if (measure) std::printf("matmul 1024^3 float: %.1f GFLOP/s\n", info.matmul_gflops);
   return info.uses_openblas ? 0 : 1;
+}
+
+int RunSubcommand(const std::string& group, const std::vector<Command>& subcommands, int argc,
+                  char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::printf("usage: caoa %s <kind> [options]\n\n", group.c_str());
+    for (const Command& command : subcommands) {
+      std::printf("  %-12s %s\n", command.name.c_str(), command.summary.c_str());
+    }
+    return argc < 2 ? 2 : 0;
+  }
+  for (const Command& command : subcommands) {
+    if (command.name == argv[1]) return command.run(argc - 1, argv + 1);
+  }
+  throw InputError("caoa " + group, std::string("unknown kind '") + argv[1] + "'");
+}
+
+int RunDataset(int argc, char** argv) {
+  static const std::vector<Command> kKinds = {
+      {"s2c", "S2C-Completion pairs from scans + Scan2CAD annotations + CAD models", RunDatasetS2c},
+      {"sn-indoor", "SN-Indoor: ray-cast multi-view partials, non-linear crops, noise",
+       [](int c, char** v) { return RunDatasetSynthetic(DatasetKind::kSnIndoor, c, v); }},
+      {"pcn", "PCN style: back-projected depth of 8 random views",
+       [](int c, char** v) { return RunDatasetSynthetic(DatasetKind::kPcn, c, v); }},
+      {"shapenet55", "ShapeNet-55 style: nearest 25/50/75% to a viewpoint cropped",
+       [](int c, char** v) { return RunDatasetSynthetic(DatasetKind::kShapeNet55, c, v); }},
+      {"shapenet34", "ShapeNet-34 style: as ShapeNet-55, with unseen test categories",
+       [](int c, char** v) { return RunDatasetSynthetic(DatasetKind::kShapeNet34, c, v); }},
+      {"view", "PNG of a few samples (object, context, target)", RunDatasetView},
+  };
+  return RunSubcommand("dataset", kKinds, argc, argv);
 }
 
 int RunCommandLine(int argc, char** argv) {

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "caoa/dataset/sample.h"
+
 namespace caoa {
 
 struct Command {
@@ -25,5 +27,9 @@ int RunVersion(int argc, char** argv);
 int RunEval(int argc, char** argv);
 int RunSimulate(int argc, char** argv);
 int RunGtToCsv(int argc, char** argv);
+int RunDataset(int argc, char** argv);  // Dispatches to the kinds below.
+int RunDatasetS2c(int argc, char** argv);
+int RunDatasetView(int argc, char** argv);
+int RunDatasetSynthetic(DatasetKind kind, int argc, char** argv);
 
 }  // namespace caoa

@@ -150,8 +150,9 @@ const std::vector<CadCategory>& AllCadCategories() {
   // Median real extents (x width, y height, z depth, metres) and spreads, measured on the real
   // S2C-Completion annotations (shared/data/real/s2c_completion/per_scene/*.json): extent =
   // 2 * bbox * trs.scale of every aligned model, grouped by catid_cad. The spread is the robust
-  // standard deviation of log(extent) (interquartile range / 1.349), clamped to [0.05, 0.5]
-  // because a few categories mix very different objects (bathtub annotations include sinks).
+  // standard deviation of log(extent) (interquartile range / 1.349), clamped to [0.05, 0.5]:
+  // a few categories mix objects of very different sizes (bathtub 0.74 / 0.88 / 0.48 unclamped,
+  // printer height 0.81, display depth 0.61, table width 0.53).
   static const std::vector<CadCategory> categories = {
       {"bathtub", "02808440", {0.65f, 0.35f, 0.44f}, {0.5f, 0.5f, 0.48f}},
       {"bookshelf", "02871439", {0.88f, 1.21f, 0.32f}, {0.25f, 0.5f, 0.27f}},

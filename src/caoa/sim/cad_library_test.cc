@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -71,8 +72,9 @@ Points RotatedAboutY(const Points& points, double degrees) {
 // How far a rotation about Y is from mapping the surface onto itself: the CD-L1 between the
 // rotated sample A and an independent sample B of the same surface, minus the CD-L1 between A and
 // B unrotated. The subtraction removes the sampling floor (about the mean point spacing, ~1% of
-// the diagonal), so an exact symmetry scores ~0 (|excess| < 2e-4 from sampling noise) and an
-// asymmetry scores its extra distance. Units: the unit diagonal of the normalised model.
+// the diagonal), so an exact symmetry scores ~0 (|excess| < 3e-4 from sampling noise and
+// polygonal circles) and an asymmetry scores its extra distance. Units: the unit diagonal of the
+// normalised model.
 class SymmetryProbe {
  public:
   SymmetryProbe(const TriangleMesh& mesh, uint64_t seed, size_t count = 5000) {
@@ -92,8 +94,8 @@ class SymmetryProbe {
 };
 
 // Symmetric within 0.05% of the diagonal; broken when above 0.2% (the weakest asymmetric
-// models of each category, e.g. cabinets whose fronts are the only asymmetric parts, score about
-// 0.4%, chairs 2%).
+// models, washers and cabinets whose fronts are the only asymmetric parts, score about 0.35%;
+// chairs score more than 1%).
 constexpr double kSymmetryTolerance = 5e-4;
 constexpr double kBrokenSymmetry = 2e-3;
 
@@ -258,7 +260,9 @@ TEST(CadModel, SameSeedGivesTheSameModelAndDifferentSeedsDiffer) {
 TEST(CadModel, IdsAre32LowercaseHexDigits) {
   const CadModel model = GenerateCadModel("sofa", 9);
   ASSERT_EQ(model.model_id.size(), 32u);
-  for (char c : model.model_id) EXPECT_TRUE(std::isxdigit(c) && !std::isupper(c)) << c;
+  for (char c : model.model_id) {
+    EXPECT_TRUE((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f')) << c;
+  }
   EXPECT_EQ(model.Key(), "04256520_" + model.model_id);
 }
 
@@ -323,8 +327,9 @@ void ExpectSymmetryLabelIsTrue(const CadModel& model, uint64_t seed) {
 }
 
 TEST(CadModel, SymmetryLabelsAreTrue) {
-  // Every (category, label) pair that occurs in the default library, four models each, plus
-  // the first models of every category.
+  // Four models of every (category, label) pair that occurs in the default library. (Run over
+  // all 2100 default models once, the worst symmetric excess was 2.4e-4, the weakest broken
+  // symmetry 2.7e-3 and the weakest asymmetric model 3.4e-3.)
   std::map<std::pair<std::string, Symmetry>, int> tested;
   int count = 0;
   for (const CadModel& model : DefaultLibrary()) {
@@ -571,50 +576,53 @@ TEST(CadLibrary, WithoutAnIndexTheFoldersAreScannedLikeShapeNet) {
   EXPECT_THROW(ListCadLibrary(dir.File("missing")), InputError);
 }
 
-// Writes a small library, replaces its index by `index_text` and expects ListCadLibrary to throw
-// an InputError naming the index and containing `expected`.
-void ExpectIndexError(const std::string& index_text, const std::string& expected) {
-  ScopedTempDir dir;
-  WriteCadLibrary(dir.path(), GenerateCadLibrary(SmallOptions()));
-  WriteTestFile(dir.File("caoa_library.json"), index_text);
+// Replaces the index of the library in `root` by `index_text` and expects ListCadLibrary to
+// throw an InputError naming the index and containing `expected`.
+void ExpectIndexError(const std::string& root, const std::string& index_text,
+                      const std::string& expected) {
+  const std::string index_path = root + "/caoa_library.json";
+  WriteTestFile(index_path, index_text);
   try {
-    ListCadLibrary(dir.path());
+    ListCadLibrary(root);
     ADD_FAILURE() << "no error for index: " << index_text;
   } catch (const InputError& error) {
-    EXPECT_EQ(error.path(), dir.File("caoa_library.json"));
+    EXPECT_EQ(error.path(), index_path);
     EXPECT_NE(std::string(error.what()).find(expected), std::string::npos) << error.what();
   }
 }
 
 TEST(CadLibrary, CorruptIndexGivesInputErrorNamingTheFile) {
-  const CadModel model = GenerateCadLibrary(SmallOptions()).front();
-  Json entry = {{"synset", model.synset},     {"model_id", model.model_id},
-                {"category", model.category}, {"variant", model.variant},
-                {"symmetry", "__SYM_NONE"},   {"split", "train"},
-                {"bbox", {0.1, 0.2, 0.3}},    {"center", {0, 0, 0}}};
+  ScopedTempDir dir;
+  const std::vector<CadModel> models = GenerateCadLibrary(SmallOptions());
+  WriteCadLibrary(dir.path(), models);
+  const CadModel& model = models.front();
+  const Json entry = {{"synset", model.synset},     {"model_id", model.model_id},
+                      {"category", model.category}, {"variant", model.variant},
+                      {"symmetry", "__SYM_NONE"},   {"split", "train"},
+                      {"bbox", {0.1, 0.2, 0.3}},    {"center", {0, 0, 0}}};
   const auto with = [&](const char* key, const Json& value) {
     Json e = entry;
     e[key] = value;
     return Json::array({e}).dump();
   };
-  ExpectIndexError("[{\"synset\": ", "invalid JSON");
-  ExpectIndexError("", "empty file");
-  ExpectIndexError("{\"models\": []}", "expected a JSON array");
-  ExpectIndexError(with("synset", 3001627), "[0].synset: expected a string");
-  ExpectIndexError(with("symmetry", "__SYM_ROTATE_UP_3"), "[0].symmetry: unknown label");
-  ExpectIndexError(with("split", "val"), "[0].split");
-  ExpectIndexError(with("bbox", Json::array({1, 2})), "[0].bbox");
-  ExpectIndexError(with("model_id", "../../etc"), "not a plain folder name");
-  ExpectIndexError(with("model_id", "0123456789abcdef0123456789abcdef"), "model file missing");
-  ExpectIndexError(Json::array({entry, entry}).dump(), "duplicate model");
+  const std::string root = dir.path();
+  ExpectIndexError(root, "[{\"synset\": ", "invalid JSON");
+  ExpectIndexError(root, "", "empty file");
+  ExpectIndexError(root, "{\"models\": []}", "expected a JSON array");
+  ExpectIndexError(root, with("synset", 3001627), "[0].synset: expected a string");
+  ExpectIndexError(root, with("symmetry", "__SYM_ROTATE_UP_3"), "[0].symmetry: unknown label");
+  ExpectIndexError(root, with("split", "val"), "[0].split");
+  ExpectIndexError(root, with("bbox", Json::array({1, 2})), "[0].bbox");
+  ExpectIndexError(root, with("model_id", "../../etc"), "not a plain folder name");
+  ExpectIndexError(root, with("model_id", "0123456789abcdef0123456789abcdef"),
+                   "model file missing");
+  ExpectIndexError(root, Json::array({entry, entry}).dump(), "duplicate model");
   Json missing = entry;
   missing.erase("variant");
-  ExpectIndexError(Json::array({missing}).dump(), "missing field 'variant'");
+  ExpectIndexError(root, Json::array({missing}).dump(), "missing field 'variant'");
   // The untouched entry is fine.
-  ScopedTempDir dir;
-  WriteCadLibrary(dir.path(), GenerateCadLibrary(SmallOptions()));
   WriteTestFile(dir.File("caoa_library.json"), Json::array({entry}).dump());
-  EXPECT_EQ(ListCadLibrary(dir.path()).size(), 1u);
+  EXPECT_EQ(ListCadLibrary(root).size(), 1u);
 }
 
 TEST(CadLibrary, OptionsAreChecked) {

@@ -62,7 +62,9 @@ TEST(Room, ObjectsStandUprightOnTheFloorOrASupport) {
     const Eigen::Vector3d up = object.room_from_cad.topLeftCorner<3, 3>().col(1).normalized();
     EXPECT_GT(up.z(), std::cos(3.0 * M_PI / 180));
     const OrientedBox box = ObjectBox(object, library);
-    if (object.support_index < 0) EXPECT_NEAR(box.center.z() - box.half_extent.z(), 0.0, 0.03);
+    if (object.support_index < 0) {
+      EXPECT_NEAR(box.center.z() - box.half_extent.z(), 0.0, 0.03);
+    }
   }
 }
 

@@ -71,7 +71,7 @@ struct ScanOptions {
   // gives about ScanNet's 534 per m^2.)
   double output_vertex_spacing_m = 0.025;
   // Ray cast every n-th pixel (2 = four times faster, sparser). The default of 120 frames at
-  // stride 2 (320 x 240 rays, 1 cm apart at 2 m, finer than the TSDF voxels) covers a room better
+  // stride 2 (320 x 240 rays, 7 mm apart at 2 m, finer than the TSDF voxels) covers a room better
   // than 60 full frames in half the time: about 2 s for a 5 m x 6 m room with ten objects.
   int frame_stride_px = 2;
   // Vertices farther than this from every ground-truth face get instance -1.

@@ -1,0 +1,146 @@
+// `caoa dataset sn-indoor | pcn | shapenet55 | shapenet34`: synthetic completion datasets from a
+// CAD library in the ShapeNet layout (simulated or real ShapeNet).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "caoa/dataset/sn_indoor.h"
+#include "caoa/dataset/storage.h"
+#include "caoa/dataset/synthetic.h"
+#include "caoa/exe/commands.h"
+#include "caoa/sim/cad_library.h"
+#include "caoa/util/check.h"
+#include "caoa/util/file.h"
+#include "caoa/util/logging.h"
+#include "caoa/util/progress.h"
+
+namespace caoa {
+
+struct SyntheticDatasetOptions {
+  DatasetKind kind = DatasetKind::kSnIndoor;
+  std::string cad_root;            // CAD library (ShapeNet layout).
+  std::string out_dir;
+  std::string name;                // Default: the kind's name with '-' removed ("snindoor").
+  std::string difficulty = "medium";  // SN-Indoor and ShapeNet-55/34 crops: easy|medium|hard.
+  uint64_t seed = 7;
+  Shard shard;
+  bool resume = false;
+  int max_models = 0;              // 0 = every model of the library.
+  int views = 0;                   // 0 = the generator's default views per model.
+  void Check() const;
+};
+
+void SyntheticDatasetOptions::Check() const {
+  CAOA_CHECK_INPUT(DirectoryExists(cad_root), cad_root, "CAD library folder not found");
+  CAOA_CHECK_INPUT(!out_dir.empty(), "--out", "required");
+  CAOA_CHECK_INPUT(max_models >= 0 && views >= 0, "--max-models/--views", "must be >= 0");
+  ParseDifficulty(difficulty);
+}
+
+// Builds one shard; returns the number of samples written.
+size_t BuildSyntheticDataset(const SyntheticDatasetOptions& options) {
+  options.Check();
+  const CompletionDifficulty difficulty = ParseDifficulty(options.difficulty);
+  std::vector<CadLibraryEntry> entries = ListCadLibrary(options.cad_root);
+  CAOA_CHECK_INPUT(!entries.empty(), options.cad_root, "no CAD models");
+  if (options.max_models > 0 && static_cast<int>(entries.size()) > options.max_models) {
+    entries.resize(options.max_models);
+  }
+  SnIndoorOptions sn;
+  PcnOptions pcn;
+  ShapeNetCropOptions crop;
+  if (options.views > 0) {
+    sn.views_per_model = options.views;
+    pcn.views_per_model = options.views;
+    crop.views_per_model = options.views;
+  }
+  std::string generator_json;
+  switch (options.kind) {
+    case DatasetKind::kSnIndoor: generator_json = sn.ToJson(); break;
+    case DatasetKind::kPcn: generator_json = pcn.ToJson(); break;
+    default: generator_json = crop.ToJson(); break;
+  }
+  ShardWriterOptions writer_options;
+  writer_options.dir = options.out_dir;
+  writer_options.name = options.name;
+  writer_options.shard = options.shard;
+  writer_options.kind = options.kind;
+  writer_options.seed = options.seed;
+  writer_options.options_json = StrCat("{\"generator\":", generator_json, ",\"difficulty\":\"",
+                                       options.difficulty, "\",\"models\":", entries.size(), "}");
+  const std::string manifest = ShardManifestPath(options.out_dir, options.name, options.shard);
+  if (options.resume && IsCompleteShard(manifest, writer_options.options_json)) {
+    std::printf("%s is complete; kept (--resume)\n", manifest.c_str());
+    return 0;
+  }
+  DatasetShardWriter writer(writer_options);
+  size_t owned = 0;
+  for (size_t k = 0; k < entries.size(); ++k) owned += options.shard.Owns(k);
+  Progress progress(StrCat("dataset ", DatasetKindName(options.kind)), owned);
+  int failed_views = 0;
+  for (size_t k = 0; k < entries.size(); ++k) {
+    if (!options.shard.Owns(k)) continue;
+    const CadModel model = LoadCadModel(entries[k]);
+    std::vector<CompletionSample> samples;
+    try {
+      switch (options.kind) {
+        case DatasetKind::kSnIndoor:
+          samples = GenerateSnIndoorModelSamples(model, k, difficulty, options.seed, sn);
+          break;
+        case DatasetKind::kPcn:
+          samples = GeneratePcnModelSamples(model, k, options.seed, pcn);
+          break;
+        default:
+          samples = GenerateShapeNetModelSamples(options.kind, model, k, difficulty, options.seed,
+                                                 crop);
+          break;
+      }
+    } catch (const InputError&) {
+      throw;
+    } catch (const Error& error) {
+      // A model that no view sees (degenerate mesh): counted, reported, the build goes on.
+      ++failed_views;
+      LOG(WARNING) << entries[k].obj_path << ": skipped: " << error.what();
+    }
+    for (const CompletionSample& sample : samples) writer.Add(sample);
+    progress.Advance(1, StrCat(writer.num_samples(), " samples"));
+  }
+  progress.Finish();
+  writer.Commit(StrCat("{\"samples\":", writer.num_samples(), ",\"models\":", owned,
+                       ",\"skipped_models\":", failed_views, "}"));
+  std::printf("wrote %zu samples of %zu models to %s\n", writer.num_samples(), owned,
+              manifest.c_str());
+  return writer.num_samples();
+}
+
+int RunDatasetSynthetic(DatasetKind kind, int argc, char** argv) {
+  SyntheticDatasetOptions options;
+  options.kind = kind;
+  std::string shard = "0/1";
+  CLI::App app(StrCat("Synthetic completion dataset (", DatasetKindName(kind), ")"),
+               StrCat("caoa dataset ", DatasetKindName(kind)));
+  app.add_option("--cad", options.cad_root, "CAD library in the ShapeNet layout")->required();
+  app.add_option("--out", options.out_dir, "dataset folder")->required();
+  app.add_option("--name", options.name, "dataset name (default: the kind)");
+  app.add_option("--difficulty", options.difficulty, "easy | medium | hard (default medium)");
+  app.add_option("--seed", options.seed, "seed (default 7)");
+  app.add_option("--shard", shard, "i/N: only models k with k mod N == i");
+  app.add_flag("--resume", options.resume, "keep a complete shard with the same options");
+  app.add_option("--max-models", options.max_models, "use only the first N models (0 = all)");
+  app.add_option("--views", options.views, "views per model (0 = the generator's default)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    const int code = app.exit(error);
+    return code == 0 ? 0 : 2;
+  }
+  options.shard = ParseShard(shard);
+  if (options.name.empty()) {
+    for (char c : std::string(DatasetKindName(kind))) {
+      if (c != '-') options.name += c;
+    }
+  }
+  BuildSyntheticDataset(options);
+  return 0;
+}
+
+}  // namespace caoa
