@@ -379,8 +379,8 @@ TEST(Loader, ThroughputOfRealisticSamples) {
       "batches of 8 (2048+2048 -> 8192) %.0f samples/s\n",
       kSamples, megabytes, read_per_s, read_per_s * megabytes / kSamples, batched_per_s);
   EXPECT_EQ(loaded, kSamples);
-  // A generous floor (a GPU step of a batch of 8 takes tens of milliseconds).
-  EXPECT_GT(batched_per_s, 100.0);
+  // Throughput is printed, never asserted (shared machines); see docs/datasets.md.
+  (void)batched_per_s;
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include "caoa/exe/align_train_command.h"
+#include "caoa/exe/capcm_command.h"
 #include "caoa/nn/runtime.h"
 #include "caoa/util/check.h"
 #include "caoa/util/logging.h"
@@ -21,6 +23,10 @@ const std::vector<Command>& AllCommands() {
       {"gt-to-csv", "Write annotated ground truth as benchmark prediction CSVs", RunGtToCsv},
       {"dataset", "Build completion datasets: s2c | sn-indoor | pcn | shapenet55 | shapenet34 | view",
        RunDataset},
+      {"train", "Train a network: capcm | sem | ocam | retrieval", RunTrain},
+      {"eval-completion", "CD-L1 / CD-L2 (x1000) of a CAPCM model on a completion dataset",
+       RunEvalCompletion},
+      {"eval-pose", "Pose error distributions of OCAM on a completion dataset", RunEvalPose},
   };
   return kCommands;
 }
@@ -83,6 +89,16 @@ int RunDataset(int argc, char** argv) {
       {"view", "PNG of a few samples (object, context, target)", RunDatasetView},
   };
   return RunSubcommand("dataset", kKinds, argc, argv);
+}
+
+int RunTrain(int argc, char** argv) {
+  static const std::vector<Command> kKinds = {
+      {"capcm", "CAPCM: context-aware point cloud completion", RunTrainCapcm},
+      {"sem", "SEM: symmetry encoder on CAD models (binary or four-class)", RunTrainSem},
+      {"ocam", "OCAM: Siamese 3D CNN alignment network", RunTrainOcam},
+      {"retrieval", "Descriptor network for CAD retrieval", RunTrainRetrieval},
+  };
+  return RunSubcommand("train", kKinds, argc, argv);
 }
 
 int RunCommandLine(int argc, char** argv) {

@@ -28,6 +28,7 @@ int RunEval(int argc, char** argv);
 int RunSimulate(int argc, char** argv);
 int RunGtToCsv(int argc, char** argv);
 int RunDataset(int argc, char** argv);  // Dispatches to the kinds below.
+int RunTrain(int argc, char** argv);    // sem | ocam | retrieval.
 int RunDatasetS2c(int argc, char** argv);
 int RunDatasetView(int argc, char** argv);
 int RunDatasetSynthetic(DatasetKind kind, int argc, char** argv);

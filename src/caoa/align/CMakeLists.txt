@@ -1,0 +1,15 @@
+# SEM (symmetry encoder), OCAM (object-CAD alignment) and CAD retrieval networks, on LibTorch.
+# Only the *_net.cc / torch_ops.cc files include torch/torch.h (~30 s each to compile); the
+# public headers are torch-free (pimpl).
+caoa_add_library(caoa_align
+  SOURCES
+    embedding_cache.cc
+    point_prep.cc
+    pose_eval.cc
+    training_log.cc
+    torch_ops.cc
+    sem_net.cc
+    ocam_net.cc
+    retrieval_net.cc
+  DEPS caoa_nn caoa_dataset)
+caoa_add_test(caoa_align_test SOURCES align_test.cc align_light_test.cc DEPS caoa_align)

@@ -1,0 +1,434 @@
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "caoa/align/ocam.h"
+#include "caoa/align/point_prep.h"
+#include "caoa/align/torch_ops.h"
+#include "caoa/util/check.h"
+#include "caoa/util/random.h"
+
+namespace caoa {
+
+namespace {
+
+constexpr char kOcamKind[] = "ocam";
+
+std::vector<double> OcamConfig(const OcamOptions& o) {
+  return {static_cast<double>(o.grid_resolution), o.grid_half_extent,
+          static_cast<double>(o.base_channels),   static_cast<double>(o.feature_dim),
+          static_cast<double>(o.sem_dim),         o.use_sem ? 1.0 : 0.0,
+          static_cast<double>(o.head_hidden),     static_cast<double>(o.chamfer_points)};
+}
+
+OcamOptions OcamOptionsFromConfig(const std::vector<double>& c, const std::string& path) {
+  CAOA_CHECK_INPUT(c.size() == 8, path, "bad OCAM configuration");
+  OcamOptions o;
+  o.grid_resolution = static_cast<int>(c[0]);
+  o.grid_half_extent = static_cast<float>(c[1]);
+  o.base_channels = static_cast<int>(c[2]);
+  o.feature_dim = static_cast<int>(c[3]);
+  o.sem_dim = static_cast<int>(c[4]);
+  o.use_sem = c[5] != 0.0;
+  o.head_hidden = static_cast<int>(c[6]);
+  o.chamfer_points = static_cast<int>(c[7]);
+  o.Check();
+  return o;
+}
+
+torch::nn::Conv3d Conv(int in, int out) {
+  return torch::nn::Conv3d(torch::nn::Conv3dOptions(in, out, 3).stride(2).padding(1));
+}
+
+torch::nn::Sequential Head(int in, int hidden, int out) {
+  return torch::nn::Sequential(torch::nn::Linear(in, hidden), torch::nn::ReLU(),
+                               torch::nn::Linear(hidden, out));
+}
+
+// Normalised-frame pose as tensors.
+struct PoseTensors {
+  torch::Tensor translation;  // [B, 3]
+  torch::Tensor rotation;     // [B, 3, 3]
+  torch::Tensor scale;        // [B, 3], positive
+};
+
+PoseTensors PoseTensorsOf(const std::vector<Pose9>& poses) {
+  const int64_t b = static_cast<int64_t>(poses.size());
+  PoseTensors out{torch::empty({b, 3}), torch::empty({b, 3, 3}), torch::empty({b, 3})};
+  for (int64_t i = 0; i < b; ++i) {
+    const Eigen::Matrix3d r = poses[i].RotationMatrix();
+    for (int d = 0; d < 3; ++d) {
+      out.translation[i][d] = poses[i].translation[d];
+      out.scale[i][d] = poses[i].scale[d];
+      for (int e = 0; e < 3; ++e) out.rotation[i][d][e] = r(d, e);
+    }
+  }
+  return out;
+}
+
+struct LossTensors {
+  torch::Tensor total, chamfer, translation, rotation, scale;
+};
+
+// CAD points [B, N, 3] (CAD frame) moved by the normalised pose: R diag(s) p + t.
+torch::Tensor MovePoints(const torch::Tensor& cad, const PoseTensors& pose) {
+  return torch::bmm(cad * pose.scale.unsqueeze(1), pose.rotation.transpose(1, 2)) +
+         pose.translation.unsqueeze(1);
+}
+
+LossTensors PoseLoss(const PoseTensors& predicted, const PoseTensors& truth,
+                     const torch::Tensor& cad, const torch::Tensor& object,
+                     const OcamLossOptions& options) {
+  LossTensors l;
+  l.translation = (predicted.translation - truth.translation).abs().mean();
+  l.rotation = (predicted.rotation - truth.rotation).abs().mean();
+  l.scale = (predicted.scale - truth.scale).abs().mean();
+  l.chamfer = options.use_chamfer ? ChamferLoss(MovePoints(cad, predicted), object).mean()
+                                  : torch::zeros({});
+  l.total = options.translation_weight * l.translation + options.rotation_weight * l.rotation +
+            options.scale_weight * l.scale;
+  if (options.use_chamfer) l.total = l.total + options.chamfer_weight * l.chamfer;
+  return l;
+}
+
+}  // namespace
+
+struct OcamNetImpl : torch::nn::Module {
+  explicit OcamNetImpl(const OcamOptions& options) : options(options) {
+    const int c = options.base_channels;
+    backbone = register_module(
+        "backbone", torch::nn::Sequential(Conv(1, c), torch::nn::ReLU(), Conv(c, 2 * c),
+                                          torch::nn::ReLU(), Conv(2 * c, 4 * c), torch::nn::ReLU(),
+                                          torch::nn::Flatten()));
+    const int cells = (options.grid_resolution + 7) / 8;  // Three stride-2 halvings (ceil).
+    // The flattened grid keeps where features are, which a global pool would discard.
+    backbone_fc = register_module(
+        "backbone_fc", torch::nn::Linear(4 * c * cells * cells * cells, options.feature_dim));
+    const int joint = 2 * options.feature_dim + (options.use_sem ? options.sem_dim : 0);
+    translation_head = register_module("translation_head", Head(joint, options.head_hidden, 3));
+    rotation_head = register_module("rotation_head", Head(joint, options.head_hidden, 9));
+    scale_head = register_module("scale_head", Head(joint, options.head_hidden, 3));
+    // Start at the identity rotation with small corrections (the SVD backward is well defined
+    // there, unlike autograd through torch's SVD).
+    torch::NoGradGuard no_grad;
+    auto* last = rotation_head->ptr(2)->as<torch::nn::Linear>();
+    last->weight.mul_(0.1);
+    last->bias.copy_(torch::eye(3).reshape({9}));
+    for (auto* head : {&translation_head, &scale_head}) {
+      auto* linear = (*head)->ptr(2)->as<torch::nn::Linear>();
+      linear->weight.mul_(0.1);
+      linear->bias.zero_();
+    }
+  }
+
+  // grids [2B, 1, R, R, R] (objects then CADs), sem [B, S] or undefined -> normalised pose.
+  PoseTensors forward(const torch::Tensor& grids, const torch::Tensor& sem) {
+    const int64_t b = grids.size(0) / 2;
+    const torch::Tensor features = torch::relu(backbone_fc->forward(backbone->forward(grids)));
+    std::vector<torch::Tensor> parts = {features.slice(0, 0, b), features.slice(0, b, 2 * b)};
+    if (options.use_sem) parts.push_back(sem);
+    const torch::Tensor joint = torch::cat(parts, 1);
+    PoseTensors pose;
+    pose.translation = translation_head->forward(joint);
+    pose.rotation = ProjectToSO3(rotation_head->forward(joint).reshape({b, 3, 3}));
+    // Clamped log-scale: a runaway step cannot overflow exp().
+    pose.scale = torch::exp(scale_head->forward(joint).clamp(-5.0, 5.0));
+    return pose;
+  }
+
+  OcamOptions options;
+  torch::nn::Sequential backbone{nullptr}, translation_head{nullptr}, rotation_head{nullptr},
+      scale_head{nullptr};
+  torch::nn::Linear backbone_fc{nullptr};
+};
+TORCH_MODULE(OcamNet);
+
+// A batch in the normalised frame.
+struct OcamBatch {
+  torch::Tensor grids;   // [2B, 1, R, R, R]
+  torch::Tensor sem;     // [B, S] (undefined without SEM)
+  torch::Tensor cad;     // [B, C, 3] CAD-frame Chamfer points
+  torch::Tensor object;  // [B, C, 3] normalised object Chamfer points
+  std::vector<ObjectFrame> frames;
+};
+
+struct AlignmentNet::Impl {
+  explicit Impl(const OcamOptions& options) : net(options) {}
+  OcamNet net;
+
+  // `objects[i]` in the scan frame; Chamfer sets are only filled when `with_chamfer_sets`.
+  OcamBatch Prepare(const std::vector<const Points*>& objects,
+                    const std::vector<const Points*>& cads,
+                    const std::vector<const std::vector<float>*>& sems, bool with_chamfer_sets,
+                    uint64_t seed) const {
+    const OcamOptions& o = net->options;
+    const int64_t b = static_cast<int64_t>(objects.size());
+    const int64_t r = o.grid_resolution;
+    OcamBatch batch;
+    batch.grids = torch::empty({2 * b, 1, r, r, r});
+    const VoxelGridOptions grid{o.grid_resolution, o.grid_half_extent};
+    std::vector<Points> object_sets, cad_sets;
+    for (int64_t i = 0; i < b; ++i) {
+      CAOA_CHECK(objects[i] != nullptr && cads[i] != nullptr) << "OCAM input missing";
+      CAOA_CHECK(!objects[i]->empty() && !cads[i]->empty()) << "OCAM input with no points";
+      const ObjectFrame frame = ObjectFrame::FromPoints(*objects[i]);
+      const Points normalised = frame.ToFrame(*objects[i]);
+      VoxelizeOccupancy(normalised, grid, batch.grids[i].data_ptr<float>());
+      VoxelizeOccupancy(*cads[i], grid, batch.grids[b + i].data_ptr<float>());
+      batch.frames.push_back(frame);
+      if (with_chamfer_sets) {
+        object_sets.push_back(ResamplePoints(normalised, o.chamfer_points, MixBits(seed + 2 * i)));
+        cad_sets.push_back(ResamplePoints(*cads[i], o.chamfer_points, MixBits(seed + 2 * i + 1)));
+      }
+    }
+    if (o.use_sem) {
+      batch.sem = torch::empty({b, o.sem_dim});
+      for (int64_t i = 0; i < b; ++i) {
+        CAOA_CHECK(sems[i] != nullptr && sems[i]->size() == static_cast<size_t>(o.sem_dim))
+            << "OCAM with SEM needs a " << o.sem_dim << "-d symmetry vector";
+        std::copy(sems[i]->begin(), sems[i]->end(), batch.sem[i].data_ptr<float>());
+      }
+    }
+    if (with_chamfer_sets) {
+      batch.object = StackPoints(object_sets);
+      batch.cad = StackPoints(cad_sets);
+    }
+    return batch;
+  }
+};
+
+void OcamOptions::Check() const {
+  VoxelGridOptions{grid_resolution, grid_half_extent}.Check();
+  CAOA_CHECK(base_channels >= 1 && feature_dim >= 1 && head_hidden >= 1) << "OCAM widths";
+  CAOA_CHECK(!use_sem || sem_dim >= 1) << "OCAM sem_dim " << sem_dim;
+  CAOA_CHECK(chamfer_points >= 1) << "OCAM chamfer_points " << chamfer_points;
+}
+
+void OcamLossOptions::Check() const {
+  CAOA_CHECK(chamfer_weight >= 0 && translation_weight >= 0 && rotation_weight >= 0 &&
+             scale_weight >= 0)
+      << "negative OCAM loss weight";
+}
+
+void OcamExample::Check(const OcamOptions& options) const {
+  CAOA_CHECK(!object.empty() && !cad.empty()) << key << ": OCAM example without points";
+  CAOA_CHECK(scan_from_cad.IsFinite() && (scan_from_cad.scale.array() > 0).all())
+      << key << ": OCAM target pose needs a finite, positive scale";
+  CAOA_CHECK(!options.use_sem || sem_embedding.size() == static_cast<size_t>(options.sem_dim))
+      << key << ": symmetry vector of size " << sem_embedding.size();
+}
+
+OcamExample MakeOcamExample(const CompletionSample& sample, Points cad_points,
+                            std::vector<float> sem_embedding, bool use_complete_target) {
+  OcamExample example;
+  example.key = sample.sample_id;
+  example.object = use_complete_target ? sample.target : sample.object;
+  example.cad = std::move(cad_points);
+  example.scan_from_cad = sample.scan_from_cad;
+  example.symmetry = sample.symmetry;
+  example.cad_center = sample.cad_center;
+  example.sem_embedding = std::move(sem_embedding);
+  return example;
+}
+
+AlignmentNet::AlignmentNet(const OcamOptions& options, uint64_t seed) {
+  options.Check();
+  torch::manual_seed(seed);
+  impl_ = std::make_shared<Impl>(options);
+  impl_->net->eval();
+}
+AlignmentNet::~AlignmentNet() = default;
+AlignmentNet::AlignmentNet(const AlignmentNet&) = default;
+AlignmentNet& AlignmentNet::operator=(const AlignmentNet&) = default;
+
+AlignmentNet AlignmentNet::Load(const std::string& path) {
+  AlignmentNet net(OcamOptionsFromConfig(ReadCheckpointConfig(path, kOcamKind), path));
+  LoadCheckpoint(path, *net.impl_->net, nullptr);
+  net.impl_->net->eval();
+  return net;
+}
+
+void AlignmentNet::Save(const std::string& path) const {
+  SaveCheckpoint(path, kOcamKind, OcamConfig(options()), *impl_->net, nullptr, 0);
+}
+
+const OcamOptions& AlignmentNet::options() const { return impl_->net->options; }
+
+std::vector<Pose9> AlignmentNet::PredictBatch(const std::vector<OcamInput>& inputs) const {
+  if (inputs.empty()) return {};
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
+  std::vector<const Points*> objects, cads;
+  std::vector<const std::vector<float>*> sems;
+  for (const OcamInput& input : inputs) {
+    objects.push_back(input.object);
+    cads.push_back(input.cad);
+    sems.push_back(input.sem_embedding);
+  }
+  const OcamBatch batch = impl_->Prepare(objects, cads, sems, false, 0);
+  const PoseTensors pose = impl_->net->forward(batch.grids, batch.sem);
+  const auto t = pose.translation.accessor<float, 2>();
+  const auto s = pose.scale.accessor<float, 2>();
+  const auto r = pose.rotation.accessor<float, 3>();
+  std::vector<Pose9> out;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    Eigen::Matrix3d rotation;
+    Eigen::Vector3d translation, scale;
+    for (int d = 0; d < 3; ++d) {
+      translation[d] = t[i][d];
+      scale[d] = s[i][d];
+      for (int e = 0; e < 3; ++e) rotation(d, e) = r[i][d][e];
+    }
+    const Pose9 normalised(translation, Eigen::Quaterniond(rotation).normalized(), scale);
+    out.push_back(batch.frames[i].PoseFromFrame(normalised));
+  }
+  return out;
+}
+
+Pose9 AlignmentNet::Predict(const Points& object, const Points& cad,
+                            const std::vector<float>& sem_embedding) const {
+  return PredictBatch({OcamInput{&object, &cad, &sem_embedding}}).front();
+}
+
+OcamLossTerms ComputeOcamLoss(const Pose9& predicted_scan_from_cad, const OcamExample& example,
+                              const OcamLossOptions& loss, int chamfer_points) {
+  loss.Check();
+  CAOA_CHECK(!example.object.empty() && !example.cad.empty()) << "OCAM loss without points";
+  torch::NoGradGuard no_grad;
+  const ObjectFrame frame = ObjectFrame::FromPoints(example.object);
+  const torch::Tensor object =
+      PointsToTensor(ResamplePoints(frame.ToFrame(example.object), chamfer_points, 11)).unsqueeze(0);
+  const torch::Tensor cad =
+      PointsToTensor(ResamplePoints(example.cad, chamfer_points, 12)).unsqueeze(0);
+  const LossTensors l = PoseLoss(PoseTensorsOf({frame.PoseToFrame(predicted_scan_from_cad)}),
+                                 PoseTensorsOf({frame.PoseToFrame(example.scan_from_cad)}), cad,
+                                 object, loss);
+  return {l.total.item<double>(), l.chamfer.item<double>(), l.translation.item<double>(),
+          l.rotation.item<double>(), l.scale.item<double>()};
+}
+
+void OcamTrainOptions::Check() const {
+  model.Check();
+  loss.Check();
+  loop.Check();
+}
+
+PoseErrorSummary EvaluateOcam(const AlignmentNet& net, const std::vector<OcamExample>& examples) {
+  std::vector<PoseEvalItem> items;
+  constexpr size_t kBatch = 32;
+  for (size_t start = 0; start < examples.size(); start += kBatch) {
+    std::vector<OcamInput> inputs;
+    const size_t end = std::min(examples.size(), start + kBatch);
+    for (size_t i = start; i < end; ++i) {
+      inputs.push_back({&examples[i].object, &examples[i].cad, &examples[i].sem_embedding});
+    }
+    const std::vector<Pose9> poses = net.PredictBatch(inputs);
+    for (size_t i = start; i < end; ++i) {
+      items.push_back({poses[i - start], examples[i].scan_from_cad, examples[i].symmetry,
+                       examples[i].cad_center});
+    }
+  }
+  return EvaluatePoses(items);
+}
+
+namespace {
+
+// An example rotated about +Y through its object's centroid, with the target rotated alike.
+OcamExample RotatedExample(const OcamExample& example, double angle) {
+  OcamExample out = example;
+  const Vector3f pivot = Centroid(example.object);
+  out.object = RotatedAboutY(example.object, angle, pivot);
+  const Eigen::Quaterniond q = RotationAboutY(angle);
+  out.scan_from_cad.translation =
+      q * (example.scan_from_cad.translation - pivot.cast<double>()) + pivot.cast<double>();
+  out.scan_from_cad.rotation = (q * example.scan_from_cad.rotation).normalized();
+  return out;
+}
+
+// Mean loss over a batch of examples (optionally rotated), with the gradient graph.
+LossTensors BatchLoss(AlignmentNet::Impl& impl, const std::vector<const OcamExample*>& examples,
+                      const OcamLossOptions& loss, uint64_t seed) {
+  std::vector<const Points*> objects, cads;
+  std::vector<const std::vector<float>*> sems;
+  for (const OcamExample* e : examples) {
+    objects.push_back(&e->object);
+    cads.push_back(&e->cad);
+    sems.push_back(&e->sem_embedding);
+  }
+  const OcamBatch batch = impl.Prepare(objects, cads, sems, true, seed);
+  std::vector<Pose9> targets;
+  for (size_t i = 0; i < examples.size(); ++i) {
+    targets.push_back(batch.frames[i].PoseToFrame(examples[i]->scan_from_cad));
+  }
+  const PoseTensors predicted = impl.net->forward(batch.grids, batch.sem);
+  return PoseLoss(predicted, PoseTensorsOf(targets), batch.cad, batch.object, loss);
+}
+
+}  // namespace
+
+OcamTrainResult TrainOcam(const std::vector<OcamExample>& train,
+                          const std::vector<OcamExample>& validation,
+                          const OcamTrainOptions& options) {
+  options.Check();
+  CAOA_CHECK(!train.empty()) << "OCAM training without examples";
+  for (const OcamExample& e : train) e.Check(options.model);
+  for (const OcamExample& e : validation) e.Check(options.model);
+  OcamTrainResult result{AlignmentNet(options.model, options.loop.seed), {}, {}};
+  AlignmentNet::Impl& impl = result.net.impl();
+  torch::optim::AdamW optimizer(impl.net->parameters(),
+                                torch::optim::AdamWOptions(options.loop.learning_rate)
+                                    .weight_decay(options.loop.weight_decay));
+  const size_t batch_size = options.loop.batch_size;
+  TrainingHooks hooks;
+  hooks.steps_per_epoch = (train.size() + batch_size - 1) / batch_size;
+  hooks.train_epoch = [&](int epoch, Progress* progress) {
+    Rng rng(DeriveSeed(options.loop.seed, "ocam_epoch", epoch));
+    std::vector<size_t> order(train.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.UniformInt(0, i - 1)]);
+    double loss_sum = 0.0;
+    for (size_t start = 0; start < order.size(); start += batch_size) {
+      std::vector<OcamExample> augmented;
+      for (size_t i = start; i < std::min(order.size(), start + batch_size); ++i) {
+        const OcamExample& e = train[order[i]];
+        augmented.push_back(options.augment_rotation ? RotatedExample(e, rng.Uniform(0, 2 * M_PI))
+                                                     : e);
+      }
+      std::vector<const OcamExample*> batch;
+      for (const OcamExample& e : augmented) batch.push_back(&e);
+      const LossTensors l = BatchLoss(impl, batch, options.loss, rng.NextU64());
+      optimizer.zero_grad();
+      l.total.backward();
+      optimizer.step();
+      const double value = l.total.item<double>();
+      loss_sum += value * batch.size();
+      progress->Advance(1, StrCat("loss ", value));
+    }
+    return loss_sum / train.size();
+  };
+  if (!validation.empty()) {
+    hooks.validate = [&](EpochRecord* record) {
+      double loss_sum = 0.0;
+      for (size_t start = 0; start < validation.size(); start += 32) {
+        std::vector<const OcamExample*> batch;
+        for (size_t i = start; i < std::min(validation.size(), start + 32); ++i) {
+          batch.push_back(&validation[i]);
+        }
+        loss_sum += BatchLoss(impl, batch, options.loss, 5).total.item<double>() * batch.size();
+      }
+      record->validation_loss = loss_sum / validation.size();
+      const PoseErrorSummary s = EvaluateOcam(result.net, validation);
+      record->metrics = {{"median_translation_m", s.translation_m.median},
+                         {"median_rotation_deg", s.rotation_deg.median},
+                         {"median_scale_percent", s.scale_percent.median},
+                         {"share_aligned", s.share_all}};
+    };
+  }
+  result.history = RunTrainingLoop(options.loop, "ocam", kOcamKind, OcamConfig(options.model),
+                                   *impl.net, optimizer, hooks);
+  if (!validation.empty()) result.validation = EvaluateOcam(result.net, validation);
+  return result;
+}
+
+}  // namespace caoa

@@ -1,0 +1,390 @@
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "caoa/align/point_prep.h"
+#include "caoa/align/sem.h"
+#include "caoa/align/torch_ops.h"
+#include "caoa/util/check.h"
+#include "caoa/util/file.h"
+#include "caoa/util/random.h"
+
+namespace caoa {
+
+namespace {
+
+constexpr char kSemKind[] = "sem";
+
+// Config vector stored in checkpoints (order is the file format).
+std::vector<double> SemConfig(const SemOptions& o) {
+  return {static_cast<double>(o.task), static_cast<double>(o.num_points),
+          static_cast<double>(o.num_patches), static_cast<double>(o.patch_size),
+          static_cast<double>(o.embedding_dim), static_cast<double>(o.num_layers),
+          static_cast<double>(o.num_heads), static_cast<double>(o.feedforward_dim)};
+}
+
+SemOptions SemOptionsFromConfig(const std::vector<double>& c, const std::string& path) {
+  CAOA_CHECK_INPUT(c.size() == 8, path, "bad SEM configuration");
+  SemOptions o;
+  o.task = static_cast<SemTask>(static_cast<int>(c[0]));
+  o.num_points = static_cast<int>(c[1]);
+  o.num_patches = static_cast<int>(c[2]);
+  o.patch_size = static_cast<int>(c[3]);
+  o.embedding_dim = static_cast<int>(c[4]);
+  o.num_layers = static_cast<int>(c[5]);
+  o.num_heads = static_cast<int>(c[6]);
+  o.feedforward_dim = static_cast<int>(c[7]);
+  o.Check();
+  return o;
+}
+
+torch::nn::Sequential Mlp(int in, int hidden, int out) {
+  return torch::nn::Sequential(torch::nn::Linear(in, hidden), torch::nn::GELU(),
+                               torch::nn::Linear(hidden, out));
+}
+
+}  // namespace
+
+struct SemNetImpl : torch::nn::Module {
+  explicit SemNetImpl(const SemOptions& options) : options(options) {
+    const int width = options.embedding_dim;
+    patch_mlp = register_module("patch_mlp", Mlp(3, 64, width));
+    position_mlp = register_module("position_mlp", Mlp(3, 64, width));
+    auto layer = torch::nn::TransformerEncoderLayer(
+        torch::nn::TransformerEncoderLayerOptions(width, options.num_heads)
+            .dim_feedforward(options.feedforward_dim)
+            .dropout(0.0));
+    encoder = register_module(
+        "encoder",
+        torch::nn::TransformerEncoder(torch::nn::TransformerEncoderOptions(layer, options.num_layers)));
+    projection = register_module("projection", torch::nn::Linear(2 * width, width));
+    norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({width})));
+    head = register_module("head", Mlp(width, 64, options.NumClasses()));
+  }
+
+  // centers [B, G, 3], local [B, G, K, 3] -> embedding [B, E].
+  torch::Tensor Embed(const torch::Tensor& centers, const torch::Tensor& local) {
+    const torch::Tensor patch = std::get<0>(patch_mlp->forward(local).max(2));  // [B, G, E]
+    const torch::Tensor tokens = patch + position_mlp->forward(centers);
+    // LibTorch 1.13's transformer takes [sequence, batch, feature].
+    const torch::Tensor mixed = encoder->forward(tokens.transpose(0, 1)).transpose(0, 1);
+    const torch::Tensor pooled =
+        torch::cat({std::get<0>(mixed.max(1)), mixed.mean(1)}, /*dim=*/1);
+    return norm->forward(projection->forward(pooled));
+  }
+
+  torch::Tensor Logits(const torch::Tensor& embedding) { return head->forward(embedding); }
+
+  SemOptions options;
+  torch::nn::Sequential patch_mlp{nullptr}, position_mlp{nullptr}, head{nullptr};
+  torch::nn::TransformerEncoder encoder{nullptr};
+  torch::nn::Linear projection{nullptr};
+  torch::nn::LayerNorm norm{nullptr};
+};
+TORCH_MODULE(SemNet);
+
+struct SymmetryEncoder::Impl {
+  explicit Impl(const SemOptions& options) : net(options) {}
+  SemNet net;
+
+  // Patch tensors of a batch of point sets (each resampled to num_points with `seeds[b]`).
+  std::pair<torch::Tensor, torch::Tensor> Prepare(const std::vector<Points>& sets,
+                                                  const std::vector<uint64_t>& seeds,
+                                                  double jitter) const {
+    const SemOptions& o = net->options;
+    const int64_t b = static_cast<int64_t>(sets.size());
+    torch::Tensor centers = torch::empty({b, o.num_patches, 3});
+    torch::Tensor local = torch::empty({b, o.num_patches, o.patch_size, 3});
+    const PatchOptions patches{o.num_patches, o.patch_size};
+    for (int64_t i = 0; i < b; ++i) {
+      CAOA_CHECK_GE(sets[i].size(), static_cast<size_t>(o.patch_size))
+          << "SEM input with too few points";
+      Points points = NormalizeToUnitBox(ResamplePoints(sets[i], o.num_points, seeds[i]));
+      if (jitter > 0.0) {
+        Rng rng(MixBits(seeds[i]));
+        for (Vector3f& p : points) {
+          p += Vector3f(rng.Normal(0, jitter), rng.Normal(0, jitter), rng.Normal(0, jitter));
+        }
+      }
+      GroupPatches(points, patches, centers[i].data_ptr<float>(), local[i].data_ptr<float>());
+    }
+    // Neighbour offsets are a few hundredths of the unit box: divide by each input's mean patch
+    // radius so that the patch MLP sees values of order one (relative patch sizes are kept), and
+    // spread the centres over [-1, 1].
+    const torch::Tensor radius = std::get<0>(local.norm(2, -1).max(-1)).mean(-1).clamp_min(1e-6);
+    return {2.0 * centers, local / radius.view({b, 1, 1, 1})};
+  }
+};
+
+void SemOptions::Check() const {
+  CAOA_CHECK(num_points >= patch_size && patch_size >= 2) << "SEM points " << num_points;
+  CAOA_CHECK(num_patches >= 1 && num_patches <= num_points) << "SEM patches " << num_patches;
+  CAOA_CHECK(embedding_dim >= 8 && num_heads >= 1 && embedding_dim % num_heads == 0)
+      << "SEM embedding " << embedding_dim << " with " << num_heads << " heads";
+  CAOA_CHECK(num_layers >= 1 && feedforward_dim >= 1) << "SEM layers";
+}
+
+int SemClassOf(Symmetry symmetry, SemTask task) {
+  if (task == SemTask::kBinary) return symmetry == Symmetry::kNone ? 0 : 1;
+  return static_cast<int>(symmetry);
+}
+
+SymmetryEncoder::SymmetryEncoder(const SemOptions& options, uint64_t seed) {
+  options.Check();
+  torch::manual_seed(seed);
+  impl_ = std::make_shared<Impl>(options);
+  impl_->net->eval();
+}
+SymmetryEncoder::~SymmetryEncoder() = default;
+SymmetryEncoder::SymmetryEncoder(const SymmetryEncoder&) = default;
+SymmetryEncoder& SymmetryEncoder::operator=(const SymmetryEncoder&) = default;
+
+SymmetryEncoder SymmetryEncoder::Load(const std::string& path) {
+  SymmetryEncoder encoder(SemOptionsFromConfig(ReadCheckpointConfig(path, kSemKind), path));
+  LoadCheckpoint(path, *encoder.impl_->net, nullptr);
+  encoder.impl_->net->eval();
+  return encoder;
+}
+
+void SymmetryEncoder::Save(const std::string& path) const {
+  SaveCheckpoint(path, kSemKind, SemConfig(options()), *impl_->net, nullptr, 0);
+}
+
+const SemOptions& SymmetryEncoder::options() const { return impl_->net->options; }
+
+std::string SymmetryEncoder::Fingerprint() const { return ModuleFingerprint(*impl_->net); }
+
+std::vector<std::vector<float>> SymmetryEncoder::EmbedBatch(
+    const std::vector<Points>& cad_points) const {
+  if (cad_points.empty()) return {};
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
+  const std::vector<uint64_t> seeds(cad_points.size(), 1);  // Deterministic inference.
+  const auto [centers, local] = impl_->Prepare(cad_points, seeds, 0.0);
+  const torch::Tensor embedding = impl_->net->Embed(centers, local).contiguous();
+  std::vector<std::vector<float>> out;
+  const int64_t width = embedding.size(1);
+  for (int64_t i = 0; i < embedding.size(0); ++i) {
+    const float* row = embedding.data_ptr<float>() + i * width;
+    out.emplace_back(row, row + width);
+  }
+  return out;
+}
+
+std::vector<float> SymmetryEncoder::Embed(const Points& cad_points) const {
+  return EmbedBatch({cad_points}).front();
+}
+
+SymmetryPrediction SymmetryEncoder::Classify(const Points& cad_points) const {
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
+  const auto [centers, local] = impl_->Prepare({cad_points}, {1}, 0.0);
+  const torch::Tensor logits = impl_->net->Logits(impl_->net->Embed(centers, local))[0];
+  SymmetryPrediction prediction;
+  if (options().task == SemTask::kBinary) {
+    const float p = torch::sigmoid(logits)[0].item<float>();
+    prediction.probabilities = {p};
+    prediction.label = p >= 0.5f ? 1 : 0;
+  } else {
+    const torch::Tensor p = torch::softmax(logits, 0).contiguous();
+    prediction.probabilities.assign(p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
+    prediction.label = static_cast<int>(p.argmax().item<int64_t>());
+  }
+  return prediction;
+}
+
+std::vector<SemExample> MakeSemExamples(const std::vector<CadModel>& models, int num_points,
+                                        uint64_t seed) {
+  std::vector<SemExample> examples;
+  for (const CadModel& model : models) {
+    SemExample example;
+    example.key = model.Key();
+    example.symmetry = model.symmetry;
+    example.cad_points = SampleMeshPoints(model.mesh, num_points, DeriveSeed(seed, model.Key()));
+    examples.push_back(std::move(example));
+  }
+  return examples;
+}
+
+namespace {
+
+ClassificationMetrics MetricsFromConfusion(const std::vector<std::vector<int>>& confusion,
+                                           bool binary) {
+  ClassificationMetrics m;
+  const int classes = static_cast<int>(confusion.size());
+  int correct = 0;
+  for (int t = 0; t < classes; ++t) {
+    for (int p = 0; p < classes; ++p) {
+      m.count += confusion[t][p];
+      if (t == p) correct += confusion[t][p];
+    }
+  }
+  if (m.count == 0) return m;
+  m.accuracy = static_cast<double>(correct) / m.count;
+  const auto class_scores = [&](int c, double* precision, double* recall) {
+    int predicted = 0, actual = 0;
+    for (int k = 0; k < classes; ++k) {
+      predicted += confusion[k][c];
+      actual += confusion[c][k];
+    }
+    *precision = predicted > 0 ? static_cast<double>(confusion[c][c]) / predicted : 0.0;
+    *recall = actual > 0 ? static_cast<double>(confusion[c][c]) / actual : 0.0;
+  };
+  const auto f1 = [](double p, double r) { return p + r > 0 ? 2 * p * r / (p + r) : 0.0; };
+  if (binary) {
+    class_scores(1, &m.precision, &m.recall);
+    m.f1 = f1(m.precision, m.recall);
+    return m;
+  }
+  for (int c = 0; c < classes; ++c) {
+    double p = 0, r = 0;
+    class_scores(c, &p, &r);
+    m.precision += p / classes;
+    m.recall += r / classes;
+    m.f1 += f1(p, r) / classes;
+  }
+  return m;
+}
+
+torch::Tensor SemTargets(const std::vector<const SemExample*>& batch, SemTask task) {
+  std::vector<int64_t> labels;
+  for (const SemExample* e : batch) labels.push_back(SemClassOf(e->symmetry, task));
+  torch::Tensor t = torch::tensor(labels, torch::kInt64);
+  return task == SemTask::kBinary ? t.to(torch::kFloat32).unsqueeze(1) : t;
+}
+
+torch::Tensor SemLoss(const torch::Tensor& logits, const torch::Tensor& targets, SemTask task) {
+  return task == SemTask::kBinary
+             ? torch::binary_cross_entropy_with_logits(logits, targets)
+             : torch::nn::functional::cross_entropy(logits, targets);
+}
+
+// Loss and confusion matrix of `examples` in evaluation mode.
+double EvaluateInto(SymmetryEncoder::Impl& impl, const std::vector<SemExample>& examples,
+                    int batch_size, std::vector<std::vector<int>>* confusion) {
+  const SemTask task = impl.net->options.task;
+  const int classes = task == SemTask::kBinary ? 2 : 4;
+  confusion->assign(classes, std::vector<int>(classes, 0));
+  if (examples.empty()) return std::numeric_limits<double>::quiet_NaN();
+  torch::NoGradGuard no_grad;
+  impl.net->eval();
+  double loss_sum = 0.0;
+  for (size_t start = 0; start < examples.size(); start += batch_size) {
+    std::vector<const SemExample*> batch;
+    std::vector<Points> sets;
+    for (size_t i = start; i < std::min(examples.size(), start + batch_size); ++i) {
+      batch.push_back(&examples[i]);
+      sets.push_back(examples[i].cad_points);
+    }
+    const auto [centers, local] = impl.Prepare(sets, std::vector<uint64_t>(sets.size(), 1), 0.0);
+    const torch::Tensor logits = impl.net->Logits(impl.net->Embed(centers, local));
+    const torch::Tensor targets = SemTargets(batch, task);
+    loss_sum += SemLoss(logits, targets, task).item<double>() * batch.size();
+    const torch::Tensor predicted =
+        task == SemTask::kBinary ? (logits.squeeze(1) >= 0).to(torch::kInt64) : logits.argmax(1);
+    for (size_t i = 0; i < batch.size(); ++i) {
+      ++(*confusion)[SemClassOf(batch[i]->symmetry, task)][predicted[i].item<int64_t>()];
+    }
+  }
+  return loss_sum / examples.size();
+}
+
+}  // namespace
+
+ClassificationMetrics EvaluateSem(const SymmetryEncoder& encoder,
+                                  const std::vector<SemExample>& examples) {
+  std::vector<std::vector<int>> confusion;
+  EvaluateInto(encoder.impl(), examples, 32, &confusion);
+  return MetricsFromConfusion(confusion, encoder.options().task == SemTask::kBinary);
+}
+
+void SemTrainOptions::Check() const {
+  model.Check();
+  loop.Check();
+}
+
+SemTrainResult TrainSem(const std::vector<SemExample>& train,
+                        const std::vector<SemExample>& validation,
+                        const SemTrainOptions& options) {
+  options.Check();
+  CAOA_CHECK(!train.empty()) << "SEM training without examples";
+  SemTrainResult result{SymmetryEncoder(options.model, options.loop.seed), {}, {}};
+  SymmetryEncoder::Impl& impl = result.encoder.impl();
+  torch::optim::AdamW optimizer(impl.net->parameters(),
+                                torch::optim::AdamWOptions(options.loop.learning_rate)
+                                    .weight_decay(options.loop.weight_decay));
+  const size_t batch_size = options.loop.batch_size;
+  const SemTask task = options.model.task;
+  TrainingHooks hooks;
+  hooks.steps_per_epoch = (train.size() + batch_size - 1) / batch_size;
+  hooks.train_epoch = [&](int epoch, Progress* progress) {
+    std::vector<size_t> order(train.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    Rng rng(DeriveSeed(options.loop.seed, "sem_order", epoch));
+    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.UniformInt(0, i - 1)]);
+    double loss_sum = 0.0;
+    for (size_t start = 0; start < order.size(); start += batch_size) {
+      std::vector<const SemExample*> batch;
+      std::vector<Points> sets;
+      std::vector<uint64_t> seeds;
+      for (size_t i = start; i < std::min(order.size(), start + batch_size); ++i) {
+        batch.push_back(&train[order[i]]);
+        sets.push_back(train[order[i]].cad_points);
+        seeds.push_back(options.augment ? DeriveSeed(options.loop.seed, "sem_aug", epoch * 1000003ull + order[i]) : 1);
+      }
+      const auto [centers, local] = impl.Prepare(sets, seeds, options.augment ? 0.002 : 0.0);
+      const torch::Tensor loss =
+          SemLoss(impl.net->Logits(impl.net->Embed(centers, local)), SemTargets(batch, task), task);
+      optimizer.zero_grad();
+      loss.backward();
+      optimizer.step();
+      loss_sum += loss.item<double>() * batch.size();
+      progress->Advance(1, StrCat("loss ", loss.item<double>()));
+    }
+    return loss_sum / train.size();
+  };
+  if (!validation.empty()) {
+    hooks.validate = [&](EpochRecord* record) {
+      std::vector<std::vector<int>> confusion;
+      record->validation_loss = EvaluateInto(impl, validation, 32, &confusion);
+      const ClassificationMetrics m = MetricsFromConfusion(confusion, task == SemTask::kBinary);
+      record->metrics = {{"accuracy", m.accuracy}, {"f1", m.f1}};
+    };
+  }
+  result.history = RunTrainingLoop(options.loop, "sem", kSemKind, SemConfig(options.model),
+                                   *impl.net, optimizer, hooks);
+  impl.net->eval();
+  result.validation = EvaluateSem(result.encoder, validation);
+  return result;
+}
+
+EmbeddingCache BuildSemEmbeddingCache(const SymmetryEncoder& encoder,
+                                      const std::vector<CadModel>& models,
+                                      const std::string& path, uint64_t seed) {
+  const std::string tag = "sem:" + encoder.Fingerprint();
+  EmbeddingCache cache(encoder.options().embedding_dim, tag);
+  if (!path.empty() && FileExists(path)) {
+    EmbeddingCache stored = EmbeddingCache::Load(path);
+    if (stored.tag() == tag && stored.dimension() == cache.dimension()) cache = std::move(stored);
+  }
+  std::vector<CadModel> missing;
+  for (const CadModel& model : models) {
+    if (!cache.Contains(model.Key())) missing.push_back(model);
+  }
+  constexpr size_t kBatch = 32;
+  for (size_t start = 0; start < missing.size(); start += kBatch) {
+    const std::vector<CadModel> chunk(missing.begin() + start,
+                                      missing.begin() + std::min(missing.size(), start + kBatch));
+    const std::vector<SemExample> examples =
+        MakeSemExamples(chunk, encoder.options().num_points, seed);
+    std::vector<Points> sets;
+    for (const SemExample& e : examples) sets.push_back(e.cad_points);
+    const auto embeddings = encoder.EmbedBatch(sets);
+    for (size_t i = 0; i < examples.size(); ++i) cache.Put(examples[i].key, embeddings[i]);
+  }
+  if (!path.empty() && !missing.empty()) cache.Save(path);
+  return cache;
+}
+
+}  // namespace caoa

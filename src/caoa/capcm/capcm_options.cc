@@ -1,0 +1,44 @@
+#include "caoa/capcm/capcm_options.h"
+
+#include "caoa/util/check.h"
+
+namespace caoa {
+
+const char* CapcmDecoderName(CapcmDecoder decoder) {
+  switch (decoder) {
+    case CapcmDecoder::kSeedUpsample:
+      return "seed-upsample";
+    case CapcmDecoder::kPcnGlobal:
+      return "pcn";
+  }
+  return "unknown";
+}
+
+CapcmDecoder ParseCapcmDecoder(const std::string& name) {
+  if (name == "seed-upsample") return CapcmDecoder::kSeedUpsample;
+  if (name == "pcn") return CapcmDecoder::kPcnGlobal;
+  throw InputError("--decoder", "unknown decoder '" + name + "' (seed-upsample or pcn)");
+}
+
+void CapcmNetworkOptions::Check() const {
+  const auto positive = [](int value, const char* name) {
+    CAOA_CHECK_INPUT(value >= 1, name, "must be >= 1, got " << value);
+  };
+  positive(object_points, "object_points");
+  CAOA_CHECK_INPUT(context_points >= 0, "context_points", "must be >= 0, got " << context_points);
+  positive(point_feature_dim, "point_feature_dim");
+  positive(num_centers, "num_centers");
+  positive(neighbors, "neighbors");
+  positive(local_feature_dim, "local_feature_dim");
+  positive(center_feature_dim, "center_feature_dim");
+  positive(global_feature_dim, "global_feature_dim");
+  positive(regressed_seeds, "regressed_seeds");
+  positive(decoder_hidden, "decoder_hidden");
+  CAOA_CHECK_INPUT(upsample_factor >= 1 && upsample_factor <= 64, "upsample_factor",
+                   "must be in [1, 64], got " << upsample_factor);
+  CAOA_CHECK_INPUT(
+      neighbors <= input_points(), "neighbors",
+      "must not exceed the input points (" << input_points() << "), got " << neighbors);
+}
+
+}  // namespace caoa

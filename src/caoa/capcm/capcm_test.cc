@@ -1,0 +1,428 @@
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <limits>
+
+#include "caoa/capcm/evaluate.h"
+#include "caoa/capcm/model.h"
+#include "caoa/capcm/model_internal.h"
+#include "caoa/capcm/network.h"
+#include "caoa/capcm/point_ops.h"
+#include "caoa/capcm/train.h"
+#include "caoa/dataset/storage.h"
+#include "caoa/geometry/chamfer.h"
+#include "caoa/nn/runtime.h"
+#include "caoa/render/image.h"
+#include "caoa/testing/testing.h"
+#include "caoa/util/check.h"
+#include "caoa/util/file.h"
+#include "caoa/util/progress.h"
+#include "caoa/util/random.h"
+#include "caoa/util/timer.h"
+
+namespace caoa {
+namespace {
+
+class CapcmTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ConfigureTorchThreads(0);
+    Progress::SetEnabled(false);
+  }
+};
+
+// Brute-force nearest neighbour in double precision.
+void BruteForceNearest(const torch::Tensor& queries, const torch::Tensor& references,
+                       torch::Tensor* distances, torch::Tensor* indices) {
+  const torch::Tensor q = queries.to(torch::kDouble);
+  const torch::Tensor r = references.to(torch::kDouble);
+  const torch::Tensor all = (q.unsqueeze(2) - r.unsqueeze(1)).pow(2).sum(3);  // B x N x M
+  auto [values, args] = all.min(2);
+  *distances = values;
+  *indices = args;
+}
+
+TEST_F(CapcmTest, NearestNeighborsMatchBruteForce) {
+  torch::manual_seed(3);
+  // Sizes around the kernel's chunk (256) and query block (64).
+  for (const auto& [n, m] : std::vector<std::pair<int, int>>{{1, 1}, {70, 300}, {513, 257}}) {
+    const torch::Tensor a = torch::randn({2, n, 3});
+    const torch::Tensor b = torch::randn({2, m, 3});
+    const NearestNeighborResult fast = NearestNeighbors(a, b);
+    torch::Tensor distances, indices;
+    BruteForceNearest(a, b, &distances, &indices);
+    ASSERT_EQ(fast.squared_distances.sizes(), (std::vector<int64_t>{2, n}));
+    ASSERT_EQ(fast.indices.scalar_type(), torch::kLong);
+    EXPECT_TRUE(torch::allclose(fast.squared_distances.to(torch::kDouble), distances, 1e-5, 1e-6));
+    // The chosen neighbour is at the minimum distance (indices may differ only on exact ties).
+    const torch::Tensor chosen =
+        (a.to(torch::kDouble) - GatherRows(b.to(torch::kDouble), fast.indices)).pow(2).sum(2);
+    EXPECT_TRUE(torch::allclose(chosen, distances, 1e-5, 1e-6));
+    EXPECT_GT(fast.indices.eq(indices).to(torch::kDouble).mean().item<double>(), 0.99);
+  }
+}
+
+TEST_F(CapcmTest, KNearestAndFarthestPointSampling) {
+  torch::manual_seed(4);
+  const torch::Tensor points = torch::randn({2, 300, 3});
+  const torch::Tensor queries = torch::randn({2, 20, 3});
+  const torch::Tensor knn = KNearestIndices(queries, points, 5);
+  ASSERT_EQ(knn.sizes(), (std::vector<int64_t>{2, 20, 5}));
+  const torch::Tensor all = (queries.unsqueeze(2) - points.unsqueeze(1)).pow(2).sum(3);
+  const torch::Tensor expected = std::get<1>(all.topk(5, 2, /*largest=*/false, /*sorted=*/true));
+  EXPECT_TRUE(torch::equal(knn, expected));
+
+  torch::Tensor candidates = torch::zeros({2, 300}, torch::kBool);
+  candidates.slice(1, 100, 300).fill_(true);
+  const torch::Tensor fps = FarthestPointSampleIndices(points, 50, candidates);
+  ASSERT_EQ(fps.sizes(), (std::vector<int64_t>{2, 50}));
+  EXPECT_EQ(fps[0][0].item<int64_t>(), 100);  // First candidate starts.
+  EXPECT_TRUE((fps >= 100).all().item<bool>());
+  for (int b = 0; b < 2; ++b) {
+    EXPECT_EQ(std::get<0>(at::_unique(fps[b])).numel(), 50);  // Distinct while candidates last.
+  }
+  // The farthest point from the start is the second pick.
+  const torch::Tensor from_start = (points[0] - points[0][100]).pow(2).sum(1).slice(0, 100, 300);
+  EXPECT_EQ(fps[0][1].item<int64_t>(), 100 + from_start.argmax().item<int64_t>());
+  // Fewer candidates than picks: the picks repeat candidates.
+  torch::Tensor few = torch::zeros({2, 300}, torch::kBool);
+  few.slice(1, 0, 3).fill_(true);
+  EXPECT_TRUE((FarthestPointSampleIndices(points, 10, few) < 3).all().item<bool>());
+  EXPECT_THROW(FarthestPointSampleIndices(points, 4, torch::zeros({2, 300}, torch::kBool)), Error);
+}
+
+Points ToPoints(const torch::Tensor& rows) {
+  const torch::Tensor c = rows.to(torch::kFloat).contiguous();
+  Points points(c.size(0));
+  for (int64_t i = 0; i < c.size(0); ++i) {
+    points[i] = Vector3f(c[i][0].item<float>(), c[i][1].item<float>(), c[i][2].item<float>());
+  }
+  return points;
+}
+
+TEST_F(CapcmTest, ChamferValuesFollowGeometryConventions) {
+  torch::manual_seed(5);
+  const torch::Tensor a = torch::rand({1, 200, 3});
+  const torch::Tensor b = torch::rand({1, 300, 3}) + 0.1;
+  const ChamferDistances reference = ComputeChamfer(ToPoints(a[0]), ToPoints(b[0]));
+  EXPECT_NEAR(ChamferL1Loss(a, b).item<double>(), reference.l1, 1e-5);
+  EXPECT_NEAR(ChamferL2Loss(a, b).item<double>(), reference.l2, 1e-5);
+  EXPECT_NEAR(CdistChamferL1Loss(a, b).item<double>(), reference.l1, 1e-4);
+  // Identical sets are at distance zero; batch means average the rows.
+  EXPECT_NEAR(ChamferL1Loss(a, a).item<double>(), 0.0, 1e-5);
+  // Row 2 of b holds exactly the points of a (some twice): distance zero both ways.
+  const torch::Tensor a_as_b = torch::cat({a, a.slice(1, 0, 100)}, 1);
+  const torch::Tensor pair_a = torch::cat({a, a}), pair_b = torch::cat({b, a_as_b});
+  EXPECT_NEAR(ChamferL1Loss(pair_a, pair_b).item<double>(), reference.l1 / 2, 1e-5);
+}
+
+// Central finite differences of a scalar function of the point coordinates in double.
+void ExpectGradientMatchesFiniteDifferences(
+    const std::function<torch::Tensor(const torch::Tensor&, const torch::Tensor&)>& loss) {
+  torch::manual_seed(6);
+  const torch::Tensor a = torch::rand({2, 30, 3}, torch::kDouble).requires_grad_(true);
+  const torch::Tensor b = torch::rand({2, 40, 3}, torch::kDouble).requires_grad_(true);
+  loss(a, b).backward();
+  const double step = 1e-6;
+  for (const torch::Tensor& x : {a, b}) {
+    const torch::Tensor analytic = x.grad().clone();
+    torch::Tensor numeric = torch::zeros_like(analytic);
+    torch::NoGradGuard no_grad;
+    auto flat = x.view({-1});
+    for (int64_t i = 0; i < flat.numel(); ++i) {
+      const double original = flat[i].item<double>();
+      flat[i].fill_(original + step);
+      const double up = loss(a, b).item<double>();
+      flat[i].fill_(original - step);
+      const double down = loss(a, b).item<double>();
+      flat[i].fill_(original);
+      numeric.view({-1})[i].fill_((up - down) / (2 * step));
+    }
+    EXPECT_TRUE(torch::allclose(analytic, numeric, 1e-4, 1e-7))
+        << "max error " << (analytic - numeric).abs().max().item<double>();
+    EXPECT_GT(analytic.abs().sum().item<double>(), 0.0);
+  }
+}
+
+TEST_F(CapcmTest, ChamferGradientsMatchFiniteDifferences) {
+  ExpectGradientMatchesFiniteDifferences(
+      [](const torch::Tensor& a, const torch::Tensor& b) { return ChamferL1Loss(a, b); });
+  ExpectGradientMatchesFiniteDifferences(
+      [](const torch::Tensor& a, const torch::Tensor& b) { return ChamferL2Loss(a, b); });
+  // Only one direction used: the other's gradient is undefined in backward.
+  ExpectGradientMatchesFiniteDifferences([](const torch::Tensor& a, const torch::Tensor& b) {
+    return ChamferSquaredDistances(a, b).a_to_b.sum();
+  });
+}
+
+double SecondsPerCall(const std::function<void()>& call, int repeats) {
+  call();  // Warm-up.
+  Timer timer;
+  for (int i = 0; i < repeats; ++i) call();
+  return timer.ElapsedSeconds() / repeats;
+}
+
+TEST_F(CapcmTest, FastChamferIsMuchFasterThanCdist) {
+  torch::manual_seed(7);
+  const torch::Tensor a = torch::rand({1, 2048, 3}).requires_grad_(true);
+  const torch::Tensor b = torch::rand({1, 2048, 3}).requires_grad_(true);
+  const double fast = SecondsPerCall([&] { ChamferL1Loss(a, b).backward(); }, 10);
+  const double cdist = SecondsPerCall([&] { CdistChamferL1Loss(a, b).backward(); }, 3);
+  const double ratio = cdist / fast;
+  std::printf(
+      "CD-L1 forward+backward, 2048 x 2048, %d threads: fast %.3f ms, cdist %.3f ms, "
+      "speed-up %.1fx\n",
+      torch::get_num_threads(), 1e3 * fast, 1e3 * cdist, ratio);
+  // 10x or more on an idle machine; the margin absorbs the load of a shared build host.
+  EXPECT_GT(ratio, 5.0);
+}
+
+TEST_F(CapcmTest, BoundariesRejectWrongShapesTypesAndDevices) {
+  const torch::Tensor good = torch::rand({1, 10, 3});
+  EXPECT_THROW(NearestNeighbors(torch::rand({10, 3}), good), Error);
+  EXPECT_THROW(NearestNeighbors(torch::rand({1, 10, 4}), good), Error);
+  EXPECT_THROW(NearestNeighbors(torch::randint(5, {1, 10, 3}, torch::kLong), good), Error);
+  EXPECT_THROW(NearestNeighbors(good, torch::rand({2, 10, 3})), Error);
+  EXPECT_THROW(NearestNeighbors(good, torch::rand({1, 10, 3}, torch::kDouble)), Error);
+  EXPECT_THROW(NearestNeighbors(good, torch::rand({1, 0, 3})), Error);
+  EXPECT_THROW(NearestNeighbors(torch::Tensor(), good), Error);
+  EXPECT_THROW(KNearestIndices(good, good, 11), Error);
+  EXPECT_THROW(ChamferL1Loss(good, torch::rand({1, 10, 2})), Error);
+  EXPECT_THROW(GatherRows(good, torch::zeros({1, 4}, torch::kInt)), Error);
+  try {
+    NearestNeighbors(torch::rand({1, 10, 4}), good);
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find("queries must be B x N x 3"), std::string::npos)
+        << error.what();
+  }
+
+  CapcmNetworkOptions options;
+  CapcmNet net(options);
+  EXPECT_THROW(net->forward(torch::rand({1, 2048, 3})), Error);
+  EXPECT_THROW(net->forward(torch::rand({1, 1000, 4})), Error);
+  EXPECT_THROW(net->forward(torch::rand({1, 2048, 4}, torch::kDouble)), Error);
+  EXPECT_THROW(net->forward(-torch::ones({1, 2048, 4})), Error);  // No object point.
+  CapcmNetworkOptions bad = options;
+  bad.upsample_factor = 0;
+  EXPECT_THROW(bad.Check(), InputError);
+  EXPECT_THROW(CapcmModel::Create(bad, 1), InputError);
+  const CapcmModel model = CapcmModel::Create(options, 1);
+  EXPECT_THROW(model.Complete({}), Error);
+  EXPECT_THROW(model.Complete({Vector3f(std::nanf(""), 0, 0)}), Error);
+}
+
+// A partial sphere or box in a random place, with a floor under it as context.
+CompletionSample MakeSyntheticSample(int index, const std::string& split) {
+  Rng rng(DeriveSeed(11, "capcm-test-sample", index));
+  CompletionSample sample;
+  sample.kind = DatasetKind::kS2cCompletion;
+  sample.sample_id = split + "_" + std::to_string(index);
+  sample.scene_id = "scene_test";
+  sample.split = split;
+  const bool sphere = index % 2 == 0;
+  const float size = static_cast<float>(rng.Uniform(0.3, 1.2));
+  const Vector3f center(rng.Uniform(1, 4), rng.Uniform(1, 4), size);
+  const auto surface_point = [&]() -> Vector3f {
+    if (sphere) {
+      Vector3f d(rng.Normal(), rng.Normal(), rng.Normal());
+      return center + size * d.normalized();
+    }
+    Vector3f p(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+    const int axis = rng.UniformInt(0, 2);
+    p[axis] = rng.Bernoulli(0.5) ? 1.0f : -1.0f;
+    return center + size * p;
+  };
+  for (int i = 0; i < 600; ++i) sample.target.push_back(surface_point());
+  // The observed part: the side facing +x, as a scanner would see it.
+  while (sample.object.size() < 200) {
+    const Vector3f p = surface_point();
+    if (p.x() > center.x() - 0.2f * size) sample.object.push_back(p);
+  }
+  for (int i = 0; i < 150; ++i) {
+    sample.context.push_back(Vector3f(center.x() + rng.Uniform(-2, 2) * size,
+                                      center.y() + rng.Uniform(-2, 2) * size, 0.0f));
+  }
+  return sample;
+}
+
+void WriteSyntheticDataset(const std::string& dir, int train, int test) {
+  ShardWriterOptions options;
+  options.dir = dir;
+  options.name = "tiny";
+  options.kind = DatasetKind::kS2cCompletion;
+  DatasetShardWriter writer(options);
+  for (int i = 0; i < train; ++i) writer.Add(MakeSyntheticSample(i, "train"));
+  for (int i = 0; i < test; ++i) writer.Add(MakeSyntheticSample(1000 + i, "test"));
+  writer.Commit();
+}
+
+CapcmNetworkOptions TinyNetwork() {
+  CapcmNetworkOptions options;
+  options.object_points = 192;
+  options.context_points = 64;
+  options.point_feature_dim = 16;
+  options.num_centers = 32;
+  options.neighbors = 8;
+  options.local_feature_dim = 32;
+  options.center_feature_dim = 32;
+  options.global_feature_dim = 64;
+  options.regressed_seeds = 32;
+  options.upsample_factor = 4;
+  options.decoder_hidden = 32;
+  return options;
+}
+
+CapcmTrainOptions TinyTraining(const std::string& data_dir, const std::string& out_dir) {
+  CapcmTrainOptions options;
+  options.dataset_dir = data_dir;
+  options.dataset_name = "tiny";
+  options.out_dir = out_dir;
+  options.network = TinyNetwork();
+  options.batch_size = 4;
+  options.target_points = 256;
+  options.learning_rate = 2e-3;
+  options.epochs = 2;
+  options.seed = 5;
+  return options;
+}
+
+void ExpectSameParameters(const std::string& weights_a, const std::string& weights_b) {
+  const CapcmModel a = CapcmModel::Load(weights_a);
+  const CapcmModel b = CapcmModel::Load(weights_b);
+  const auto pa = a.impl().net->named_parameters();
+  const auto pb = b.impl().net->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& item : pa) {
+    EXPECT_TRUE(torch::equal(item.value(), pb[item.key()])) << item.key();
+  }
+}
+
+TEST_F(CapcmTest, NetworkOutputShapesForBothDecodersAndSettings) {
+  for (const CapcmDecoder decoder : {CapcmDecoder::kSeedUpsample, CapcmDecoder::kPcnGlobal}) {
+    for (const int context : {64, 0}) {
+      CapcmNetworkOptions options = TinyNetwork();
+      options.decoder = decoder;
+      options.context_points = context;
+      CapcmNet net(options);
+      torch::Tensor inputs = torch::rand({3, options.input_points(), 4});
+      inputs.select(2, 3).fill_(1.0f);
+      if (context > 0) inputs.select(2, 3).slice(1, options.object_points).fill_(-1.0f);
+      const CapcmOutput output = net->forward(inputs);
+      EXPECT_EQ(output.coarse.sizes(), (std::vector<int64_t>{3, 64, 3}));
+      EXPECT_EQ(output.fine.sizes(), (std::vector<int64_t>{3, options.output_points(), 3}));
+      EXPECT_EQ(options.output_points(), 256);
+      EXPECT_TRUE(torch::isfinite(output.fine).all().item<bool>());
+    }
+  }
+  EXPECT_EQ(CapcmNetworkOptions().output_points(), 2048);
+}
+
+TEST_F(CapcmTest, CompletionIsInTheInputFrameAndSurvivesSaveLoad) {
+  const CapcmModel model = CapcmModel::Create(TinyNetwork(), 9);
+  const CompletionSample sample = MakeSyntheticSample(3, "test");
+  const Points completed = model.Complete(sample.object, sample.context);
+  ASSERT_EQ(completed.size(), 256u);
+  // The network works in the object's normalised frame: moving the inputs moves the output.
+  const Vector3f shift(5.0f, -2.0f, 1.0f);
+  Points moved_object = sample.object, moved_context = sample.context;
+  for (Vector3f& p : moved_object) p += shift;
+  for (Vector3f& p : moved_context) p += shift;
+  const Points moved = model.Complete(moved_object, moved_context);
+  for (size_t i = 0; i < completed.size(); ++i) {
+    EXPECT_LT((moved[i] - shift - completed[i]).norm(), 1e-4) << i;
+  }
+  // Batched and single completion agree; Save + Load reproduces the network.
+  const std::vector<Points> batch =
+      model.CompleteBatch({{sample.object, sample.context}, {moved_object, moved_context}});
+  ASSERT_EQ(batch.size(), 2u);
+  EXPECT_LT((batch[0][7] - completed[7]).norm(), 1e-5);
+  ScopedTempDir dir;
+  model.Save(dir.File("weights.pt"));
+  const CapcmModel loaded = CapcmModel::Load(dir.File("weights.pt"));
+  EXPECT_EQ(loaded.NumParameters(), model.NumParameters());
+  const Points again = loaded.Complete(sample.object, sample.context);
+  for (size_t i = 0; i < completed.size(); ++i) EXPECT_EQ(again[i], completed[i]);
+  WriteTestFile(dir.File("bad.pt"), "not an archive");
+  EXPECT_THROW(CapcmModel::Load(dir.File("bad.pt")), InputError);
+  EXPECT_THROW(CapcmModel::Load(dir.File("missing.pt")), InputError);
+}
+
+TEST_F(CapcmTest, LearningRateSchedules) {
+  CapcmTrainOptions options;
+  EXPECT_DOUBLE_EQ(CapcmLearningRate(options, 1), 5e-4);
+  EXPECT_DOUBLE_EQ(CapcmLearningRate(options, 20), 5e-4);
+  EXPECT_DOUBLE_EQ(CapcmLearningRate(options, 21), 5e-4 * 0.8);
+  EXPECT_DOUBLE_EQ(CapcmLearningRate(options, 1000), 5e-6);  // The floor.
+  options.schedule = LrSchedule::kCosine;
+  options.epochs = 11;
+  EXPECT_DOUBLE_EQ(CapcmLearningRate(options, 1), 5e-4);
+  EXPECT_NEAR(CapcmLearningRate(options, 6), 0.5 * (5e-4 + 5e-6), 1e-12);
+  EXPECT_DOUBLE_EQ(CapcmLearningRate(options, 11), 5e-6);
+}
+
+TEST_F(CapcmTest, TinyModelTrainsResumesAndIsReproducible) {
+  ScopedTempDir data;
+  WriteSyntheticDataset(data.path(), 16, 4);
+  ScopedTempDir out;
+  // Loss falls over a few epochs.
+  CapcmTrainOptions longer = TinyTraining(data.path(), out.File("long"));
+  longer.epochs = 6;
+  const CapcmTrainResult trained = TrainCapcm(longer);
+  ASSERT_EQ(trained.history.size(), 6u);
+  EXPECT_LT(trained.history.back().train_loss, 0.8 * trained.history.front().train_loss);
+  EXPECT_LT(trained.history.back().val_cd_l1_x1000, trained.history.front().val_cd_l1_x1000);
+  EXPECT_TRUE(std::isfinite(trained.history.back().val_cd_l2_x1000));
+  EXPECT_TRUE(FileExists(out.File("long/log.csv")));
+  EXPECT_GT(ReadPng(out.File("long/curve.png")).width(), 0);
+  std::printf("tiny training: loss %.4f -> %.4f, val CD-L1 x1000 %.2f -> %.2f, peak RSS %lld MB\n",
+              trained.history.front().train_loss, trained.history.back().train_loss,
+              trained.history.front().val_cd_l1_x1000, trained.history.back().val_cd_l1_x1000,
+              static_cast<long long>(trained.peak_rss_kb / 1024));
+
+  // Two epochs at once vs one epoch, then a resume for the second: identical state.
+  TrainCapcm(TinyTraining(data.path(), out.File("straight")));
+  CapcmTrainOptions first = TinyTraining(data.path(), out.File("resumed"));
+  first.epochs = 1;
+  TrainCapcm(first);
+  CapcmTrainOptions second = TinyTraining(data.path(), out.File("resumed"));
+  second.resume = true;
+  const CapcmTrainResult resumed = TrainCapcm(second);
+  EXPECT_EQ(resumed.first_epoch_run, 2);
+  ASSERT_EQ(resumed.history.size(), 2u);
+  ExpectSameParameters(out.File("straight/weights.pt"), out.File("resumed/weights.pt"));
+  // The same seed from scratch gives the same weights; another seed does not.
+  TrainCapcm(TinyTraining(data.path(), out.File("again")));
+  ExpectSameParameters(out.File("straight/weights.pt"), out.File("again/weights.pt"));
+  CapcmTrainOptions other_seed = TinyTraining(data.path(), out.File("other"));
+  other_seed.seed = 6;
+  TrainCapcm(other_seed);
+  const CapcmModel a = CapcmModel::Load(out.File("straight/weights.pt"));
+  const CapcmModel b = CapcmModel::Load(out.File("other/weights.pt"));
+  EXPECT_FALSE(torch::equal(a.impl().net->parameters()[0], b.impl().net->parameters()[0]));
+  // A checkpoint with other network options is refused.
+  CapcmTrainOptions mismatch = second;
+  mismatch.network.decoder_hidden = 16;
+  mismatch.epochs = 3;
+  EXPECT_THROW(TrainCapcm(mismatch), InputError);
+
+  // Evaluation of the trained model: finite metrics, a picture, and better than untrained.
+  const DatasetReader reader = DatasetReader::Open(data.path(), "tiny");
+  CompletionEvalOptions eval;
+  eval.picture_path = out.File("completions.png");
+  const CompletionEvalResult result =
+      EvaluateCompletion(CapcmModel::Load(trained.weights_path), reader, eval);
+  EXPECT_EQ(result.num_samples, 4);
+  EXPECT_GT(ReadPng(eval.picture_path).width(), 0);
+  const CompletionEvalResult untrained =
+      EvaluateCompletion(CapcmModel::Create(TinyNetwork(), 5), reader, CompletionEvalOptions{});
+  EXPECT_LT(result.mean_cd_l1_x1000, untrained.mean_cd_l1_x1000);
+  EXPECT_GT(result.mean_cd_l2_x1000, 0.0);
+  CompletionEvalOptions empty_split;
+  empty_split.split = "validation";
+  EXPECT_THROW(EvaluateCompletion(CapcmModel::Create(TinyNetwork(), 5), reader, empty_split),
+               InputError);
+}
+
+}  // namespace
+}  // namespace caoa

@@ -1,0 +1,86 @@
+#include "caoa/capcm/evaluate.h"
+
+#include <algorithm>
+
+#include "caoa/geometry/chamfer.h"
+#include "caoa/render/montage.h"
+#include "caoa/render/raster.h"
+#include "caoa/util/check.h"
+
+namespace caoa {
+
+void CompletionEvalOptions::Check() const {
+  CAOA_CHECK_INPUT(max_samples >= 0, "--max-samples", "must be >= 0");
+  CAOA_CHECK_INPUT(batch_size >= 1, "--batch-size", "must be >= 1");
+  CAOA_CHECK_INPUT(num_pictures >= 0, "--pictures", "must be >= 0");
+}
+
+Image RenderCompletion(const CompletionSample& sample, const Points& completion, int width,
+                       int height) {
+  RenderScene scene;
+  // Drawn later on top where depths tie: truth, then completion, then the observation.
+  scene.AddPoints(sample.context, colors::kLightGray, 1.0f);
+  scene.AddPoints(sample.target, colors::kGreen, 1.0f);
+  scene.AddPoints(completion, colors::kRed, 1.2f);
+  scene.AddPoints(sample.object, colors::kBlack, 1.2f);
+  // Frame the object (truth and completion), not the whole context box.
+  Aabb box = Aabb::FromPoints(sample.target);
+  box.Extend(Aabb::FromPoints(completion));
+  box.Extend(Aabb::FromPoints(sample.object));
+  FramingOptions framing;
+  // ShapeNet-frame synthetic samples are +Y up; scan-frame S2C samples are +Z up.
+  framing.up = sample.kind == DatasetKind::kS2cCompletion ? Eigen::Vector3f::UnitZ()
+                                                          : Eigen::Vector3f::UnitY();
+  const Camera camera = AutoFrame(box, 35.0f, 25.0f, width, height, framing);
+  return scene.Render(camera);
+}
+
+CompletionEvalResult EvaluateCompletion(const CapcmModel& model, const DatasetReader& reader,
+                                        const CompletionEvalOptions& options) {
+  options.Check();
+  std::vector<size_t> indices = reader.IndicesOfSplit(options.split);
+  if (options.max_samples > 0 && indices.size() > static_cast<size_t>(options.max_samples)) {
+    indices.resize(options.max_samples);
+  }
+  CAOA_CHECK_INPUT(!indices.empty(), "--split", "no samples in split '" << options.split << "'");
+  CompletionEvalResult result;
+  std::vector<Image> panels;
+  std::vector<std::string> captions;
+  double l1_sum = 0.0, l2_sum = 0.0;
+  for (size_t begin = 0; begin < indices.size(); begin += options.batch_size) {
+    const size_t end = std::min(indices.size(), begin + options.batch_size);
+    std::vector<CompletionSample> samples;
+    std::vector<CompletionInput> inputs;
+    for (size_t i = begin; i < end; ++i) {
+      samples.push_back(reader.Read(indices[i]));
+      inputs.push_back({samples.back().object, samples.back().context});
+    }
+    const std::vector<Points> completions = model.CompleteBatch(inputs);
+    for (size_t i = 0; i < samples.size(); ++i) {
+      const ChamferDistances distances = ComputeChamfer(completions[i], samples[i].target);
+      result.sample_ids.push_back(samples[i].sample_id);
+      result.cd_l1_x1000.push_back(distances.ReportedL1());
+      result.cd_l2_x1000.push_back(distances.ReportedL2());
+      l1_sum += distances.ReportedL1();
+      l2_sum += distances.ReportedL2();
+      if (static_cast<int>(panels.size()) < options.num_pictures && !options.picture_path.empty()) {
+        panels.push_back(RenderCompletion(samples[i], completions[i]));
+        captions.push_back(StrCat(samples[i].sample_id, "  CD-L1 ", distances.ReportedL1()));
+      }
+    }
+  }
+  result.num_samples = static_cast<int>(result.sample_ids.size());
+  result.mean_cd_l1_x1000 = l1_sum / result.num_samples;
+  result.mean_cd_l2_x1000 = l2_sum / result.num_samples;
+  if (!panels.empty()) {
+    MontageOptions montage;
+    montage.columns = std::min<int>(4, panels.size());
+    montage.caption_scale = 1;
+    montage.title = "CAPCM: partial (black), context (grey), completion (red), truth (green)";
+    montage.title_scale = 2;
+    WritePng(options.picture_path, Compose(panels, captions, montage));
+  }
+  return result;
+}
+
+}  // namespace caoa

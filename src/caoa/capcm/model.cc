@@ -1,0 +1,231 @@
+#include "caoa/capcm/model.h"
+
+#include <sstream>
+
+#include "caoa/capcm/model_internal.h"
+#include "caoa/util/check.h"
+#include "caoa/util/file.h"
+#include "caoa/util/random.h"
+
+namespace caoa {
+namespace {
+
+constexpr int64_t kWeightsFormatVersion = 1;
+// Resampling seed of inference inputs: fixed, so Complete() is a function of its inputs.
+constexpr uint64_t kInputResampleSeed = 0x43415043;  // "CAPC"
+
+// Writes `count` rows (x, y, z, flag) drawn from `points`: a random subset when there are
+// enough, else every point once plus random repeats.
+void ResampleRows(const Points& points, const Vector3f& center, int count, float flag, Rng* rng,
+                  float* rows) {
+  const int n = static_cast<int>(points.size());
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  for (int r = 0; r < count; ++r) {
+    int index;
+    if (r < n) {
+      // Partial Fisher-Yates: the first `count` entries become a random subset.
+      const int pick = rng->UniformInt(r, n - 1);
+      std::swap(order[r], order[pick]);
+      index = order[r];
+    } else {
+      index = rng->UniformInt(0, n - 1);
+    }
+    const Vector3f p = points[index] - center;
+    rows[4 * r] = p.x();
+    rows[4 * r + 1] = p.y();
+    rows[4 * r + 2] = p.z();
+    rows[4 * r + 3] = flag;
+  }
+}
+
+void CheckFinite(const Points& points, const char* name) {
+  for (const Vector3f& p : points) {
+    CAOA_CHECK(p.allFinite()) << "CAPCM " << name << " points must be finite";
+  }
+}
+
+const char* const kOptionNames[] = {"decoder",           "object_points",      "context_points",
+                                    "point_feature_dim", "num_centers",        "neighbors",
+                                    "local_feature_dim", "center_feature_dim", "global_feature_dim",
+                                    "regressed_seeds",   "upsample_factor",    "decoder_hidden"};
+
+std::vector<int*> OptionFields(CapcmNetworkOptions* o, int* decoder) {
+  return {decoder,
+          &o->object_points,
+          &o->context_points,
+          &o->point_feature_dim,
+          &o->num_centers,
+          &o->neighbors,
+          &o->local_feature_dim,
+          &o->center_feature_dim,
+          &o->global_feature_dim,
+          &o->regressed_seeds,
+          &o->upsample_factor,
+          &o->decoder_hidden};
+}
+
+}  // namespace
+
+void WriteNetworkOptions(const CapcmNetworkOptions& options,
+                         torch::serialize::OutputArchive* archive) {
+  CapcmNetworkOptions copy = options;
+  int decoder = static_cast<int>(options.decoder);
+  const std::vector<int*> fields = OptionFields(&copy, &decoder);
+  for (size_t i = 0; i < fields.size(); ++i) {
+    archive->write(std::string("capcm_options/") + kOptionNames[i],
+                   c10::IValue(static_cast<int64_t>(*fields[i])));
+  }
+}
+
+CapcmNetworkOptions ReadNetworkOptions(torch::serialize::InputArchive* archive,
+                                       const std::string& path) {
+  CapcmNetworkOptions options;
+  int decoder = 0;
+  const std::vector<int*> fields = OptionFields(&options, &decoder);
+  for (size_t i = 0; i < fields.size(); ++i) {
+    c10::IValue value;
+    CAOA_CHECK_INPUT(
+        archive->try_read(std::string("capcm_options/") + kOptionNames[i], value) && value.isInt(),
+        path, "not a CAPCM file: option '" << kOptionNames[i] << "' missing");
+    *fields[i] = static_cast<int>(value.toInt());
+  }
+  CAOA_CHECK_INPUT(decoder == 0 || decoder == 1, path, "unknown decoder " << decoder);
+  options.decoder = static_cast<CapcmDecoder>(decoder);
+  options.Check();
+  return options;
+}
+
+bool SameNetworkOptions(const CapcmNetworkOptions& a, const CapcmNetworkOptions& b) {
+  CapcmNetworkOptions copy_a = a, copy_b = b;
+  int decoder_a = static_cast<int>(a.decoder), decoder_b = static_cast<int>(b.decoder);
+  const std::vector<int*> fields_a = OptionFields(&copy_a, &decoder_a);
+  const std::vector<int*> fields_b = OptionFields(&copy_b, &decoder_b);
+  for (size_t i = 0; i < fields_a.size(); ++i) {
+    if (*fields_a[i] != *fields_b[i]) return false;
+  }
+  return true;
+}
+
+void SaveArchiveAtomic(torch::serialize::OutputArchive* archive, const std::string& path) {
+  std::ostringstream stream;
+  archive->save_to(stream);
+  WriteFileAtomic(path, stream.str());
+}
+
+void LoadArchive(const std::string& path, torch::serialize::InputArchive* archive) {
+  std::istringstream stream(ReadFileToString(path));
+  try {
+    archive->load_from(stream);
+  } catch (const c10::Error& error) {
+    throw InputError(path,
+                     std::string("not a LibTorch archive: ") + error.what_without_backtrace());
+  }
+}
+
+torch::Tensor MakeInputTensor(const CapcmNetworkOptions& options,
+                              const std::vector<CompletionInput>& inputs,
+                              std::vector<Vector3f>* centers) {
+  CAOA_CHECK(!inputs.empty()) << "CAPCM: no inputs to complete";
+  const int rows = options.input_points();
+  torch::Tensor tensor = torch::empty({static_cast<int64_t>(inputs.size()), rows, 4});
+  float* data = tensor.data_ptr<float>();
+  centers->clear();
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const CompletionInput& input = inputs[i];
+    CAOA_CHECK(!input.object.empty()) << "CAPCM: object " << i << " has no points";
+    CheckFinite(input.object, "object");
+    CheckFinite(input.context, "context");
+    const Vector3f center = Aabb::FromPoints(input.object).Center();
+    centers->push_back(center);
+    Rng rng(kInputResampleSeed);
+    float* sample_rows = data + i * rows * 4;
+    ResampleRows(input.object, center, options.object_points, 1.0f, &rng, sample_rows);
+    if (options.context_points == 0) continue;
+    float* context_rows = sample_rows + options.object_points * 4;
+    // Without context the rows are filled with object points, as the batch loader does.
+    if (input.context.empty()) {
+      ResampleRows(input.object, center, options.context_points, 1.0f, &rng, context_rows);
+    } else {
+      ResampleRows(input.context, center, options.context_points, -1.0f, &rng, context_rows);
+    }
+  }
+  return tensor;
+}
+
+CapcmModel::CapcmModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+CapcmModel::CapcmModel(CapcmModel&&) noexcept = default;
+CapcmModel& CapcmModel::operator=(CapcmModel&&) noexcept = default;
+CapcmModel::~CapcmModel() = default;
+
+CapcmModel CapcmModel::Create(const CapcmNetworkOptions& options, uint64_t seed) {
+  options.Check();
+  torch::manual_seed(seed);
+  return CapcmModel(std::make_unique<Impl>(options));
+}
+
+CapcmModel CapcmModel::Load(const std::string& path) {
+  CAOA_CHECK_INPUT(FileExists(path), path, "CAPCM weights file not found");
+  torch::serialize::InputArchive archive;
+  LoadArchive(path, &archive);
+  c10::IValue version;
+  CAOA_CHECK_INPUT(archive.try_read("capcm_weights_version", version) && version.isInt() &&
+                       version.toInt() == kWeightsFormatVersion,
+                   path, "not a CAPCM weights file (version " << kWeightsFormatVersion << ")");
+  auto impl = std::make_unique<Impl>(ReadNetworkOptions(&archive, path));
+  torch::serialize::InputArchive net_archive;
+  try {
+    archive.read("net", net_archive);
+    impl->net->load(net_archive);
+  } catch (const c10::Error& error) {
+    throw InputError(path, std::string("bad CAPCM parameters: ") + error.what_without_backtrace());
+  }
+  impl->net->eval();
+  return CapcmModel(std::move(impl));
+}
+
+void CapcmModel::Save(const std::string& path) const {
+  torch::serialize::OutputArchive archive;
+  archive.write("capcm_weights_version", c10::IValue(kWeightsFormatVersion));
+  WriteNetworkOptions(options(), &archive);
+  torch::serialize::OutputArchive net_archive;
+  impl_->net->save(net_archive);
+  archive.write("net", net_archive);
+  SaveArchiveAtomic(&archive, path);
+}
+
+const CapcmNetworkOptions& CapcmModel::options() const { return impl_->net->options(); }
+
+int64_t CapcmModel::NumParameters() const {
+  int64_t count = 0;
+  for (const torch::Tensor& parameter : impl_->net->parameters()) count += parameter.numel();
+  return count;
+}
+
+Points CapcmModel::Complete(const Points& object, const Points& context) const {
+  return CompleteBatch({CompletionInput{object, context}}).front();
+}
+
+std::vector<Points> CapcmModel::CompleteBatch(const std::vector<CompletionInput>& inputs) const {
+  std::vector<Vector3f> centers;
+  const torch::Tensor tensor = MakeInputTensor(options(), inputs, &centers);
+  torch::NoGradGuard no_grad;
+  CapcmNet net = impl_->net;
+  const bool was_training = net->is_training();
+  net->eval();
+  const torch::Tensor completed = net->forward(tensor).FineInInputFrame().contiguous();
+  if (was_training) net->train();
+  const int64_t count = completed.size(1);
+  const float* data = completed.data_ptr<float>();
+  std::vector<Points> result(inputs.size());
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    result[i].resize(count);
+    for (int64_t j = 0; j < count; ++j) {
+      const float* p = data + (i * count + j) * 3;
+      result[i][j] = Vector3f(p[0], p[1], p[2]) + centers[i];
+    }
+  }
+  return result;
+}
+
+}  // namespace caoa

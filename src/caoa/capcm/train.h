@@ -1,0 +1,71 @@
+// CAPCM training: AdamW with the paper's step decay (x0.8 every 20 epochs, floor 5e-6) or cosine
+// annealing, multi-level CD-L1 loss (coarse + fine, in the network's normalised frame), per-epoch
+// validation CD-L1 / CD-L2 (x1000, in the dataset's frame), atomic checkpoints and --resume.
+//
+// Files in out_dir:
+//   checkpoint.pt   model + optimizer + epoch + history (written atomically every epoch)
+//   weights.pt      the latest network for inference (CapcmModel::Load)
+//   log.csv         epoch, lr, train_loss, val_cd_l1_x1000, val_cd_l2_x1000, seconds
+//   curve.png       learning curve (render/plot.h)
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "caoa/capcm/capcm_options.h"
+
+namespace caoa {
+
+enum class LrSchedule { kStep, kCosine };
+
+struct CapcmTrainOptions {
+  std::string dataset_dir;  // DatasetReader::Open(dataset_dir, dataset_name).
+  std::string dataset_name;
+  std::string train_split = "train";
+  std::string val_split = "test";  // "" skips validation.
+  std::string out_dir;
+  CapcmNetworkOptions network;
+  int epochs = 200;             // Paper: 200 epochs or until convergence.
+  int batch_size = 8;           // Paper: 32 on a GPU; 8 suits the 2-core CPU.
+  int target_points = 2048;     // Target samples per object for the loss.
+  double learning_rate = 5e-4;  // Paper (AdamW).
+  double weight_decay = 5e-4;
+  LrSchedule schedule = LrSchedule::kStep;
+  int lr_step_epochs = 20;  // Paper: LambdaLR step 20, gamma 0.8, minimum 5e-6.
+  double lr_gamma = 0.8;
+  double min_learning_rate = 5e-6;  // Floor of both schedules.
+  uint64_t seed = 1;                // Initial weights and the loader's order / resampling.
+  bool resume = false;              // Continue from out_dir/checkpoint.pt when present.
+  int threads = 0;                  // LibTorch intra-op threads (0 = all cores).
+  int max_batches_per_epoch = 0;    // 0 = the whole split (smaller for smoke runs).
+  int max_val_samples = 0;          // 0 = the whole validation split.
+  double log_interval_s = 10.0;     // Progress lines when not on a terminal.
+  void Check() const;               // Throws InputError.
+};
+
+struct CapcmEpochRecord {
+  int epoch = 0;  // 1-based.
+  double learning_rate = 0.0;
+  double train_loss = 0.0;       // Mean multi-level CD-L1 (normalised frame).
+  double val_cd_l1_x1000 = 0.0;  // NaN without validation.
+  double val_cd_l2_x1000 = 0.0;
+  double seconds = 0.0;
+};
+
+struct CapcmTrainResult {
+  std::vector<CapcmEpochRecord> history;  // Every epoch so far (including resumed ones).
+  std::string checkpoint_path;
+  std::string weights_path;
+  int first_epoch_run = 1;  // The first epoch this call trained (> 1 after a resume).
+  int64_t peak_rss_kb = 0;  // getrusage(RUSAGE_SELF) after training.
+};
+
+// Learning rate of 1-based `epoch` under the options' schedule.
+double CapcmLearningRate(const CapcmTrainOptions& options, int epoch);
+
+// Trains (or resumes) and writes the files above. Throws InputError on bad options or data, and
+// when a checkpoint to resume was written with other network options.
+CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options);
+
+}  // namespace caoa

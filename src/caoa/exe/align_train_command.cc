@@ -1,0 +1,238 @@
+#include "caoa/exe/align_train_command.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <map>
+
+#include "caoa/align/ocam.h"
+#include "caoa/align/point_prep.h"
+#include "caoa/align/retrieval.h"
+#include "caoa/align/sem.h"
+#include "caoa/dataset/storage.h"
+#include "caoa/sim/cad_library.h"
+#include "caoa/util/check.h"
+#include "caoa/util/file.h"
+#include "caoa/util/logging.h"
+#include "caoa/util/random.h"
+
+namespace caoa {
+
+namespace {
+
+// Parses; returns -1 to continue, otherwise the exit code.
+int Parse(CLI::App* app, int argc, char** argv) {
+  try {
+    app->parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app->exit(error) == 0 ? 0 : 2;
+  }
+  return -1;
+}
+
+void AddLoopOptions(CLI::App* app, TrainLoopOptions* loop) {
+  app->add_option("--out", loop->output_dir, "folder for checkpoint, CSV log and PNG curve")
+      ->required();
+  app->add_option("--epochs", loop->epochs, "epochs (150)");
+  app->add_option("--batch-size", loop->batch_size, "batch size");
+  app->add_option("--lr", loop->learning_rate, "initial AdamW learning rate");
+  app->add_option("--min-lr", loop->min_learning_rate, "cosine floor (1e-6)");
+  app->add_option("--weight-decay", loop->weight_decay, "AdamW weight decay");
+  app->add_option("--seed", loop->seed, "seed");
+  app->add_option("--threads", loop->num_threads, "LibTorch threads (0 = all cores)");
+  app->add_flag("!--no-resume", loop->resume, "start over even when a checkpoint exists");
+}
+
+void AddDataOptions(CLI::App* app, AlignDataOptions* data, bool needs_dataset) {
+  app->add_option("--library", data->library, "CAD library root")->required();
+  if (needs_dataset) {
+    app->add_option("--dataset-dir", data->dataset_dir, "completion dataset folder")->required();
+    app->add_option("--dataset-name", data->dataset_name, "completion dataset name")->required();
+    app->add_flag("--use-partial", data->use_partial, "partial object points, not completions");
+    app->add_option("--max-samples", data->max_samples, "use at most this many samples per split");
+  }
+  app->add_option("--cad-points", data->cad_points, "CAD surface samples per model (2048)");
+}
+
+std::vector<CadModel> LoadLibrary(const std::string& root) {
+  std::vector<CadModel> models;
+  for (const CadLibraryEntry& entry : ListCadLibrary(root)) {
+    CadModel model = LoadCadModel(entry);
+    model.category = entry.category;
+    model.symmetry = entry.symmetry;
+    model.split = entry.split;
+    models.push_back(std::move(model));
+  }
+  CAOA_CHECK_INPUT(!models.empty(), root, "no CAD models");
+  return models;
+}
+
+// Dataset samples of a split, with their models in the library.
+struct AlignData {
+  std::map<std::string, const CadModel*> models;
+  std::vector<CompletionSample> train, test;
+};
+
+AlignData LoadAlignData(const AlignDataOptions& options, const std::vector<CadModel>& library) {
+  AlignData data;
+  for (const CadModel& model : library) data.models[model.Key()] = &model;
+  const DatasetReader reader = DatasetReader::Open(options.dataset_dir, options.dataset_name);
+  for (size_t i = 0; i < reader.size(); ++i) {
+    const SampleEntry& entry = reader.entry(i);
+    if (!data.models.count(entry.catid_cad + "_" + entry.id_cad)) continue;
+    auto& split = entry.split == "test" ? data.test : data.train;
+    if (options.max_samples > 0 && split.size() >= static_cast<size_t>(options.max_samples)) {
+      continue;
+    }
+    split.push_back(reader.Read(i));
+  }
+  CAOA_CHECK_INPUT(!data.train.empty() || !data.test.empty(), options.dataset_dir,
+                   "no sample whose CAD model is in the library");
+  LOG(INFO) << data.train.size() << " train and " << data.test.size() << " test samples";
+  return data;
+}
+
+std::vector<OcamExample> MakeOcamExamples(const std::vector<CompletionSample>& samples,
+                                          const AlignData& data, const AlignDataOptions& options,
+                                          const EmbeddingCache* sem) {
+  std::vector<OcamExample> examples;
+  for (const CompletionSample& sample : samples) {
+    const std::string key = sample.catid_cad + "_" + sample.id_cad;
+    const CadModel& model = *data.models.at(key);
+    Points cad = SampleMeshPoints(model.mesh, options.cad_points, DeriveSeed(7, key));
+    std::vector<float> embedding = sem != nullptr ? *sem->Find(key) : std::vector<float>();
+    examples.push_back(
+        MakeOcamExample(sample, std::move(cad), std::move(embedding), !options.use_partial));
+  }
+  return examples;
+}
+
+}  // namespace
+
+void AlignDataOptions::Check() const {
+  CAOA_CHECK_INPUT(DirectoryExists(library), library, "CAD library not found");
+  CAOA_CHECK_INPUT(dataset_dir.empty() || DirectoryExists(dataset_dir), dataset_dir,
+                   "dataset folder not found");
+  CAOA_CHECK_INPUT(sem_checkpoint.empty() || FileExists(sem_checkpoint), sem_checkpoint,
+                   "SEM checkpoint not found");
+  CAOA_CHECK_INPUT(cad_points >= 16, "--cad-points", "must be >= 16");
+}
+
+int RunTrainSem(int argc, char** argv) {
+  AlignDataOptions data;
+  SemTrainOptions options;
+  bool four_class = false;
+  CLI::App app("Train SEM, the symmetry encoder, on the CAD library's symmetry labels",
+               "caoa train-sem");
+  AddDataOptions(&app, &data, false);
+  AddLoopOptions(&app, &options.loop);
+  app.add_flag("--four-class", four_class, "none / 2 / 4 / inf classes instead of binary");
+  if (const int code = Parse(&app, argc, argv); code >= 0) return code;
+  data.Check();
+  if (four_class) options.model.task = SemTask::kFourClass;
+  const std::vector<CadModel> library = LoadLibrary(data.library);
+  std::vector<CadModel> train_models, test_models;
+  for (const CadModel& model : library) {
+    (model.split == "test" ? test_models : train_models).push_back(model);
+  }
+  const SemTrainResult result =
+      TrainSem(MakeSemExamples(train_models, data.cad_points, 1),
+               MakeSemExamples(test_models, data.cad_points, 1), options);
+  std::printf("SEM on %d held-out models: accuracy %.2f%%, F1 %.2f%%\n", result.validation.count,
+              100 * result.validation.accuracy, 100 * result.validation.f1);
+  const std::string cache = JoinPaths(options.loop.output_dir, "sem_embeddings.bin");
+  BuildSemEmbeddingCache(result.encoder, library, cache);
+  std::printf("wrote %s\n", cache.c_str());
+  return 0;
+}
+
+int RunTrainOcam(int argc, char** argv) {
+  AlignDataOptions data;
+  OcamTrainOptions options;
+  bool no_chamfer = false;
+  CLI::App app("Train OCAM, the object-CAD alignment network", "caoa train-ocam");
+  AddDataOptions(&app, &data, true);
+  AddLoopOptions(&app, &options.loop);
+  app.add_option("--sem", data.sem_checkpoint, "SEM checkpoint (omit: OCAM without SEM)");
+  app.add_flag("--no-chamfer", no_chamfer, "drop the Chamfer term from the loss");
+  app.add_option("--grid", options.model.grid_resolution, "occupancy grid resolution (32)");
+  if (const int code = Parse(&app, argc, argv); code >= 0) return code;
+  data.Check();
+  options.loss.use_chamfer = !no_chamfer;
+  const std::vector<CadModel> library = LoadLibrary(data.library);
+  const AlignData split = LoadAlignData(data, library);
+  std::unique_ptr<EmbeddingCache> sem;
+  if (!data.sem_checkpoint.empty()) {
+    const SymmetryEncoder encoder = SymmetryEncoder::Load(data.sem_checkpoint);
+    sem = std::make_unique<EmbeddingCache>(BuildSemEmbeddingCache(
+        encoder, library, JoinPaths(Dirname(data.sem_checkpoint), "sem_embeddings.bin")));
+    options.model.sem_dim = encoder.options().embedding_dim;
+  }
+  options.model.use_sem = sem != nullptr;
+  const OcamTrainResult result =
+      TrainOcam(MakeOcamExamples(split.train, split, data, sem.get()),
+                MakeOcamExamples(split.test, split, data, sem.get()), options);
+  std::printf("OCAM on the test split: %s\n", result.validation.ToString().c_str());
+  return 0;
+}
+
+int RunTrainRetrieval(int argc, char** argv) {
+  AlignDataOptions data;
+  RetrievalTrainOptions options;
+  CLI::App app("Train the CAD retrieval descriptor (InfoNCE on object / CAD pairs)",
+               "caoa train-retrieval");
+  AddDataOptions(&app, &data, true);
+  AddLoopOptions(&app, &options.loop);
+  if (const int code = Parse(&app, argc, argv); code >= 0) return code;
+  data.Check();
+  const std::vector<CadModel> library = LoadLibrary(data.library);
+  const AlignData split = LoadAlignData(data, library);
+  const std::vector<RetrievalLibraryItem> items =
+      MakeRetrievalLibrary(library, data.cad_points, 7);
+  const auto to_examples = [&](const std::vector<CompletionSample>& samples) {
+    std::vector<RetrievalExample> out;
+    for (const CompletionSample& s : samples) {
+      const std::string key = s.catid_cad + "_" + s.id_cad;
+      out.push_back({data.use_partial ? s.object : s.target, key, split.models.at(key)->category});
+    }
+    return out;
+  };
+  const std::vector<RetrievalExample> test = to_examples(split.test);
+  const RetrievalTrainResult result =
+      TrainRetrieval(to_examples(split.train), test, items, options);
+  const RetrievalIndex index = BuildRetrievalIndex(
+      result.net, items, JoinPaths(options.loop.output_dir, "retrieval_embeddings.bin"));
+  for (const auto& [name, kind] : {std::make_pair("whole library", RetrievalPool::Kind::kWholeLibrary),
+                                   std::make_pair("same category", RetrievalPool::Kind::kCategory)}) {
+    const RetrievalMetrics m = EvaluateRetrieval(result.net, index, test, kind);
+    std::printf("%s pool, %d queries: exact top-1 %.1f%% top-5 %.1f%%, category top-1 %.1f%%\n",
+                name, m.count, 100 * m.top1_exact, 100 * m.top5_exact, 100 * m.top1_category);
+  }
+  return 0;
+}
+
+int RunEvalPose(int argc, char** argv) {
+  AlignDataOptions data;
+  std::string checkpoint;
+  CLI::App app("Pose errors of a trained OCAM on a dataset's test split", "caoa eval-pose");
+  AddDataOptions(&app, &data, true);
+  app.add_option("--model", checkpoint, "OCAM checkpoint")->required();
+  app.add_option("--sem", data.sem_checkpoint, "SEM checkpoint (when OCAM uses SEM)");
+  if (const int code = Parse(&app, argc, argv); code >= 0) return code;
+  data.Check();
+  const AlignmentNet net = AlignmentNet::Load(checkpoint);
+  const std::vector<CadModel> library = LoadLibrary(data.library);
+  const AlignData split = LoadAlignData(data, library);
+  std::unique_ptr<EmbeddingCache> sem;
+  if (net.options().use_sem) {
+    CAOA_CHECK_INPUT(!data.sem_checkpoint.empty(), "--sem", "this OCAM needs SEM vectors");
+    sem = std::make_unique<EmbeddingCache>(BuildSemEmbeddingCache(
+        SymmetryEncoder::Load(data.sem_checkpoint), library,
+        JoinPaths(Dirname(data.sem_checkpoint), "sem_embeddings.bin")));
+  }
+  const PoseErrorSummary summary =
+      EvaluateOcam(net, MakeOcamExamples(split.test, split, data, sem.get()));
+  std::printf("%s\n", summary.ToString().c_str());
+  return summary.count > 0 ? 0 : 1;
+}
+
+}  // namespace caoa

@@ -1,0 +1,26 @@
+// `caoa train-sem`, `caoa train-ocam`, `caoa train-retrieval` and `caoa eval-pose`: training and
+// evaluation of the alignment networks on a CAD library (ShapeNet layout, sim/cad_library.h) and
+// a completion dataset (dataset/storage.h) whose samples carry scan_from_cad.
+#pragma once
+
+#include <string>
+
+namespace caoa {
+
+struct AlignDataOptions {
+  std::string library;        // CAD library root (ListCadLibrary).
+  std::string dataset_dir;    // Completion dataset folder and name (DatasetReader::Open).
+  std::string dataset_name;
+  std::string sem_checkpoint; // SEM weights for the symmetry vectors ("" = OCAM without SEM).
+  bool use_partial = false;   // Objects from the partial scan points instead of the completion.
+  int cad_points = 2048;      // CAD surface samples per model.
+  int max_samples = 0;        // 0 = all.
+  void Check() const;         // Throws InputError.
+};
+
+int RunTrainSem(int argc, char** argv);
+int RunTrainOcam(int argc, char** argv);
+int RunTrainRetrieval(int argc, char** argv);
+int RunEvalPose(int argc, char** argv);
+
+}  // namespace caoa

@@ -1,0 +1,102 @@
+#include "caoa/exe/capcm_command.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "caoa/capcm/evaluate.h"
+#include "caoa/capcm/model.h"
+#include "caoa/capcm/train.h"
+#include "caoa/nn/runtime.h"
+#include "caoa/util/check.h"
+#include "caoa/util/file.h"
+
+namespace caoa {
+
+namespace {
+int ParseOrExit(CLI::App* app, int argc, char** argv) {
+  try {
+    app->parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    const int code = app->exit(error);
+    return code == 0 ? 0 : 2;
+  }
+  return -1;  // Parsed: go on.
+}
+}  // namespace
+
+int RunTrainCapcm(int argc, char** argv) {
+  CapcmTrainOptions options;
+  std::string decoder = CapcmDecoderName(options.network.decoder);
+  std::string schedule = "step";
+  CLI::App app("Train CAPCM, the context-aware point cloud completion network", "caoa train-capcm");
+  app.add_option("--data", options.dataset_dir, "dataset folder (dataset/storage.h)")->required();
+  app.add_option("--name", options.dataset_name, "dataset name in the folder")->required();
+  app.add_option("--out", options.out_dir, "checkpoint, weights, log.csv, curve.png")->required();
+  app.add_option("--train-split", options.train_split, "(train)");
+  app.add_option("--val-split", options.val_split, "('' skips validation) (test)");
+  app.add_option("--epochs", options.epochs, "(200)");
+  app.add_option("--batch-size", options.batch_size, "(8)");
+  app.add_option("--target-points", options.target_points, "(2048)");
+  app.add_option("--lr", options.learning_rate, "AdamW learning rate (5e-4)");
+  app.add_option("--weight-decay", options.weight_decay, "(5e-4)");
+  app.add_option("--schedule", schedule, "step (x0.8 every 20 epochs) or cosine")
+      ->check(CLI::IsMember({"step", "cosine"}));
+  app.add_option("--lr-step", options.lr_step_epochs, "epochs per decay step (20)");
+  app.add_option("--lr-gamma", options.lr_gamma, "(0.8)");
+  app.add_option("--min-lr", options.min_learning_rate, "(5e-6)");
+  app.add_option("--seed", options.seed, "(1)");
+  app.add_flag("--resume", options.resume, "continue from <out>/checkpoint.pt");
+  app.add_option("--threads", options.threads, "LibTorch threads (0 = all cores)");
+  app.add_option("--max-batches", options.max_batches_per_epoch, "per epoch (0 = all)");
+  app.add_option("--max-val-samples", options.max_val_samples, "(0 = all)");
+  app.add_option("--decoder", decoder, "seed-upsample or pcn");
+  app.add_option("--object-points", options.network.object_points, "(1024)");
+  app.add_option("--context-points", options.network.context_points,
+                 "(1024; 0 = the normal setting, object points only)");
+  if (const int code = ParseOrExit(&app, argc, argv); code >= 0) return code;
+  options.network.decoder = ParseCapcmDecoder(decoder);
+  options.schedule = schedule == "cosine" ? LrSchedule::kCosine : LrSchedule::kStep;
+  const CapcmTrainResult result = TrainCapcm(options);
+  const CapcmEpochRecord& last = result.history.back();
+  std::printf(
+      "trained epochs %d-%d: train loss %.5f, val CD-L1 x1000 %.3f, CD-L2 x1000 %.3f, "
+      "peak RSS %lld MB\nweights: %s\n",
+      result.first_epoch_run, last.epoch, last.train_loss, last.val_cd_l1_x1000,
+      last.val_cd_l2_x1000, static_cast<long long>(result.peak_rss_kb / 1024),
+      result.weights_path.c_str());
+  return 0;
+}
+
+int RunEvalCompletion(int argc, char** argv) {
+  std::string weights, data, name, out_json;
+  int threads = 0;
+  CompletionEvalOptions options;
+  CLI::App app("Mean CD-L1 / CD-L2 (x1000) of a CAPCM model on a completion dataset split",
+               "caoa eval-completion");
+  app.add_option("--weights", weights, "weights.pt written by train-capcm")->required();
+  app.add_option("--data", data, "dataset folder")->required();
+  app.add_option("--name", name, "dataset name")->required();
+  app.add_option("--split", options.split, "(test; '' = all)");
+  app.add_option("--max-samples", options.max_samples, "(0 = all)");
+  app.add_option("--batch-size", options.batch_size, "(8)");
+  app.add_option("--picture", options.picture_path, "PNG of the first completions");
+  app.add_option("--pictures", options.num_pictures, "completions in the picture (4)");
+  app.add_option("--output-json", out_json, "write the metrics as JSON here");
+  app.add_option("--threads", threads, "LibTorch threads (0 = all cores)");
+  if (const int code = ParseOrExit(&app, argc, argv); code >= 0) return code;
+  ConfigureTorchThreads(threads);
+  const CapcmModel model = CapcmModel::Load(weights);
+  const DatasetReader reader = DatasetReader::Open(data, name);
+  const CompletionEvalResult result = EvaluateCompletion(model, reader, options);
+  std::printf("%d samples: CD-L1 x1000 %.3f, CD-L2 x1000 %.3f\n", result.num_samples,
+              result.mean_cd_l1_x1000, result.mean_cd_l2_x1000);
+  if (!out_json.empty()) {
+    WriteFileAtomic(out_json, StrCat("{\"num_samples\": ", result.num_samples,
+                                     ", \"cd_l1_x1000\": ", result.mean_cd_l1_x1000,
+                                     ", \"cd_l2_x1000\": ", result.mean_cd_l2_x1000, "}\n"));
+  }
+  if (!options.picture_path.empty()) std::printf("wrote %s\n", options.picture_path.c_str());
+  return 0;
+}
+
+}  // namespace caoa
