@@ -39,22 +39,6 @@ class SingleThreadedOpenMp {
   int previous_threads_;
 };
 
-// The simulated scanner's depth model with every imperfection switched off: exact first hits at
-// any range and any incidence short of exactly grazing.
-DepthNoiseOptions NoiseFreeDepth() {
-  DepthNoiseOptions noise;
-  noise.min_range_m = 0.0;
-  noise.max_range_m = std::numeric_limits<double>::max();
-  noise.axial_sigma_at_1m = 0.0;
-  noise.axial_sigma_base = 0.0;
-  noise.quantisation_m_at_1m = 0.0;
-  noise.grazing_dropout_deg = 90.0;
-  noise.edge_dropout_px = 0.0;
-  noise.random_dropout = 0.0;
-  noise.dark_patch_probability = 0.0;
-  noise.dark_patch_dropout = 0.0;
-  return noise;
-}
 
 DepthIntrinsics ToIntrinsics(const PinholeCamera& camera) {
   DepthIntrinsics intrinsics;
@@ -239,30 +223,6 @@ void PinholeCamera::Check() const {
   CAOA_CHECK_INPUT(model_from_camera.allFinite(), "", "camera pose is not finite");
 }
 
-Eigen::Matrix4d CameraLookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-                             const Eigen::Vector3d& up, double roll_rad) {
-  Eigen::Vector3d forward = target - eye;
-  CAOA_CHECK(forward.norm() > 1e-9) << "CameraLookAt: eye and target coincide";
-  forward.normalize();
-  CAOA_CHECK(up.norm() > 1e-9) << "CameraLookAt: zero up vector";
-  Eigen::Vector3d reference = up.normalized();
-  // Looking along `up` leaves "up in the image" undefined: take any axis across the view.
-  if (std::abs(forward.dot(reference)) > 0.999) {
-    reference = std::abs(forward.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
-  }
-  // Camera +Y points down in the image: the component of -up across the view direction.
-  Eigen::Vector3d down = (-reference + reference.dot(forward) * forward).normalized();
-  Eigen::Vector3d right = down.cross(forward);
-  const Eigen::AngleAxisd roll(roll_rad, forward);
-  right = roll * right;
-  down = roll * down;
-  Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
-  pose.block<3, 1>(0, 0) = right;
-  pose.block<3, 1>(0, 1) = down;
-  pose.block<3, 1>(0, 2) = forward;
-  pose.block<3, 1>(0, 3) = eye;
-  return pose;
-}
 
 struct MeshDepthRenderer::Impl {
   SceneGeometry scene;  // The mesh as a one-instance scene for the scanner's rasteriser.
@@ -287,7 +247,7 @@ std::vector<float> MeshDepthRenderer::RenderDepth(const PinholeCamera& camera) c
   Rng unused_rng(0);
   const SingleThreadedOpenMp single_threaded;
   return RenderDepthFrame(impl_->scene, camera.model_from_camera, ToIntrinsics(camera),
-                          NoiseFreeDepth(), &unused_rng);
+                          DepthNoiseOptions::NoiseFree(), &unused_rng);
 }
 
 Points MeshDepthRenderer::Capture(const PinholeCamera& camera) const {

@@ -25,6 +25,7 @@
 #include <Eigen/Core>
 
 #include "caoa/dataset/sample.h"
+#include "caoa/geometry/pose.h"
 #include "caoa/geometry/types.h"
 #include "caoa/sim/cad_library.h"
 #include "caoa/util/shard.h"
@@ -66,13 +67,7 @@ struct PinholeCamera {
   void Check() const;  // Throws InputError on a non-positive size or focal length.
 };
 
-// model_from_camera of a camera at `eye` looking at `target`, with `up` pointing up in the
-// image (towards -Y of the camera), then rolled by `roll_rad` about the optical axis. When the
-// view direction is parallel to `up`, another reference axis is used. Throws caoa::Error when
-// eye and target coincide.
-Eigen::Matrix4d CameraLookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-                             const Eigen::Vector3d& up = Eigen::Vector3d::UnitY(),
-                             double roll_rad = 0.0);
+// CameraLookAt (model_from_camera of a looking camera) lives in geometry/pose.h.
 
 // Depth images of one mesh: per pixel, the camera-frame z of the first surface hit by the ray
 // through the pixel centre (both sides of every triangle are opaque), 0 where the ray misses.

@@ -91,4 +91,29 @@ Eigen::Quaterniond RotationAboutY(double angle_rad) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(angle_rad, Eigen::Vector3d::UnitY()));
 }
 
+Eigen::Matrix4d CameraLookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                             const Eigen::Vector3d& up, double roll_rad) {
+  Eigen::Vector3d forward = target - eye;
+  CAOA_CHECK(forward.norm() > 1e-9) << "CameraLookAt: eye and target coincide";
+  forward.normalize();
+  CAOA_CHECK(up.norm() > 1e-9) << "CameraLookAt: zero up vector";
+  Eigen::Vector3d reference = up.normalized();
+  // Looking along `up` leaves "up in the image" undefined: take any axis across the view.
+  if (std::abs(forward.dot(reference)) > 0.999) {
+    reference = std::abs(forward.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
+  }
+  // Camera +Y points down in the image: the component of -up across the view direction.
+  Eigen::Vector3d down = (-reference + reference.dot(forward) * forward).normalized();
+  Eigen::Vector3d right = down.cross(forward);
+  const Eigen::AngleAxisd roll(roll_rad, forward);
+  right = roll * right;
+  down = roll * down;
+  Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
+  pose.block<3, 1>(0, 0) = right;
+  pose.block<3, 1>(0, 1) = down;
+  pose.block<3, 1>(0, 2) = forward;
+  pose.block<3, 1>(0, 3) = eye;
+  return pose;
+}
+
 }  // namespace caoa

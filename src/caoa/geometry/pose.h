@@ -59,4 +59,12 @@ double RotationErrorDegrees(const Eigen::Quaterniond& a, const Eigen::Quaternion
 // Rotation by `angle_rad` about the +Y axis (the up axis of ShapeNet and Scan2CAD CAD frames).
 Eigen::Quaterniond RotationAboutY(double angle_rad);
 
+// The pose (target_from_camera, OpenCV axes: +Z forward, +X right, +Y down) of a camera at `eye` looking at `target`, with `up` pointing up in the
+// image (towards -Y of the camera), then rolled by `roll_rad` about the optical axis. When the
+// view direction is parallel to `up`, another reference axis is used. Throws caoa::Error when
+// eye and target coincide.
+Eigen::Matrix4d CameraLookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                             const Eigen::Vector3d& up = Eigen::Vector3d::UnitY(),
+                             double roll_rad = 0.0);
+
 }  // namespace caoa

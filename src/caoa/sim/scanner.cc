@@ -3,6 +3,8 @@
 
 #include "caoa/sim/scanner.h"
 
+#include <limits>
+
 #include <algorithm>
 #include <cmath>
 
@@ -96,6 +98,21 @@ void DepthIntrinsics::Check() const {
   CheckOption(IsFinite(fy) && fy > 0.0, "intrinsics.fy", fy, "positive");
   CheckOption(IsFinite(cx), "intrinsics.cx", cx, "finite");
   CheckOption(IsFinite(cy), "intrinsics.cy", cy, "finite");
+}
+
+DepthNoiseOptions DepthNoiseOptions::NoiseFree() {
+  DepthNoiseOptions noise;
+  noise.min_range_m = 0.0;
+  noise.max_range_m = std::numeric_limits<double>::max();
+  noise.axial_sigma_at_1m = 0.0;
+  noise.axial_sigma_base = 0.0;
+  noise.quantisation_m_at_1m = 0.0;
+  noise.grazing_dropout_deg = 90.0;
+  noise.edge_dropout_px = 0.0;
+  noise.random_dropout = 0.0;
+  noise.dark_patch_probability = 0.0;
+  noise.dark_patch_dropout = 0.0;
+  return noise;
 }
 
 void DepthNoiseOptions::Check() const {

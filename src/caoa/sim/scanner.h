@@ -51,6 +51,9 @@ struct DepthNoiseOptions {
   double random_dropout = 0.01;         // Independent pixel dropout.
   double dark_patch_probability = 0.2;  // Per instance: chance of a dark/reflective surface that
   double dark_patch_dropout = 0.6;      // loses this share of its returns.
+  // Every imperfection switched off: exact first hits at any range and any incidence short of
+  // exactly grazing (used by the synthetic datasets and by tests).
+  static DepthNoiseOptions NoiseFree();
   void Check() const;
 };
 

@@ -164,19 +164,7 @@ SceneGeometry MakeTenObjectRoom() {
 // ---------------------------------------------------------------------------------------------
 // Helpers.
 
-DepthNoiseOptions NoiseFree() {
-  DepthNoiseOptions noise;
-  noise.min_range_m = 0.05;
-  noise.max_range_m = 100.0;
-  noise.axial_sigma_at_1m = 0.0;
-  noise.axial_sigma_base = 0.0;
-  noise.quantisation_m_at_1m = 0.0;
-  noise.grazing_dropout_deg = 90.0;
-  noise.edge_dropout_px = 0.0;
-  noise.random_dropout = 0.0;
-  noise.dark_patch_probability = 0.0;
-  return noise;
-}
+DepthNoiseOptions NoiseFree() { return DepthNoiseOptions::NoiseFree(); }
 
 Eigen::Matrix4d CameraAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
   return scanner_internal::LookAt(eye, target);

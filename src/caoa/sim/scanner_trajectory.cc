@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "caoa/sim/scanner.h"
+#include "caoa/geometry/pose.h"
 #include "caoa/sim/scanner_internal.h"
 #include "caoa/util/check.h"
 
@@ -269,23 +270,7 @@ Eigen::Vector3d RandomVector(double stddev, Rng* rng) {
 }  // namespace
 
 Eigen::Matrix4d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double roll_rad) {
-  Eigen::Vector3d forward = target - eye;
-  CAOA_CHECK(forward.norm() > 1e-9) << "LookAt: eye and target coincide";
-  forward.normalize();
-  // Looking straight up or down, "up" is ambiguous: take world +Y as the reference instead.
-  const Eigen::Vector3d up =
-      std::abs(forward.z()) > 0.999 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d right = forward.cross(up).normalized();
-  Eigen::Vector3d down = forward.cross(right);
-  const Eigen::AngleAxisd roll(roll_rad, forward);
-  right = roll * right;
-  down = roll * down;
-  Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
-  pose.block<3, 1>(0, 0) = right;
-  pose.block<3, 1>(0, 1) = down;
-  pose.block<3, 1>(0, 2) = forward;
-  pose.block<3, 1>(0, 3) = eye;
-  return pose;
+  return CameraLookAt(eye, target, Eigen::Vector3d::UnitZ(), roll_rad);
 }
 
 std::vector<Eigen::Matrix4d> PlanCameraTrajectory(const SceneGeometry& scene,
