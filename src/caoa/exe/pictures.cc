@@ -20,9 +20,17 @@ Image RenderScanAndLayout(const std::string& world_dir, const std::string& scene
   for (const CadLibraryEntry& entry : ListCadLibrary(JoinPaths(world_dir, "shapenet"))) {
     entries[entry.Key()] = entry;
   }
+  // Render in the axis-aligned frame (ScanNet's axisAlignment) so that the room's walls are
+  // parallel to the picture's box.
+  const Eigen::Matrix4d aligned_from_scan =
+      scan.meta.axis_alignment ? *scan.meta.axis_alignment : Eigen::Matrix4d::Identity();
+  TriangleMesh scan_mesh = scan.mesh;
+  TransformMesh(aligned_from_scan, &scan_mesh);
   RenderScene scan_scene;
-  scan_scene.AddMeshWithVertexColors(scan.mesh);
+  scan_scene.AddMeshWithVertexColors(scan_mesh);
   RenderScene cad_scene;
+  RenderScene overlay_scene;  // Scan points in grey with the posed CAD models.
+  overlay_scene.AddPoints(scan_mesh.vertices, colors::kLightGray, 1.0f);
   const Eigen::Matrix4d scan_from_world = annotation.world_from_scan.Matrix().inverse();
   for (size_t i = 0; i < annotation.aligned_models.size(); ++i) {
     const AlignedModel& model = annotation.aligned_models[i];
@@ -32,19 +40,23 @@ Image RenderScanAndLayout(const std::string& world_dir, const std::string& scene
       continue;
     }
     TriangleMesh mesh = LoadCadModel(it->second).mesh;
-    TransformMesh(scan_from_world * model.world_from_cad.Matrix(), &mesh);
+    TransformMesh(aligned_from_scan * scan_from_world * model.world_from_cad.Matrix(), &mesh);
     cad_scene.AddMesh(mesh, PaletteColor(static_cast<int>(i)));
+    overlay_scene.AddMesh(mesh, PaletteColor(static_cast<int>(i)));
   }
   // The floor outline of the scan in light grey, so both views share a frame.
-  const Aabb bounds = Aabb::FromPoints(scan.mesh.vertices);
-  cad_scene.AddBox(bounds, colors::kLightGray, 1.0f);
-  const Camera camera = AutoFrame(bounds, 35.0f, 55.0f, 800, 600);
-  const Image left = scan_scene.Render(camera);
-  const Image right = cad_scene.Render(camera);
+  const Aabb bounds = Aabb::FromPoints(scan_mesh.vertices);
+  for (RenderScene* scene : {&scan_scene, &cad_scene, &overlay_scene}) {
+    scene->AddBox(bounds, colors::kLightGray, 1.0f);
+  }
+  // Steep enough that the near walls hide little of the room.
+  const Camera camera = AutoFrame(bounds, 30.0f, 72.0f, 640, 480);
   MontageOptions montage;
-  montage.title = scene_id + ": simulated scan | ground-truth CAD layout";
-  return Compose({left, right}, {"scan (_vh_clean_2.ply)", StrCat(annotation.aligned_models.size(),
-                                                                   " annotated CAD models")},
+  montage.title = scene_id + ": simulated scan | ground-truth CAD layout | both";
+  return Compose({scan_scene.Render(camera), cad_scene.Render(camera), overlay_scene.Render(camera)},
+                 {"scan (_vh_clean_2.ply)",
+                  StrCat(annotation.aligned_models.size(), " annotated CAD models"),
+                  "scan vertices + CAD models"},
                  montage);
 }
 
