@@ -11,16 +11,13 @@
 
 #include "caoa/geometry/knn.h"
 #include "caoa/sim/cad_library.h"
+#include "caoa/sim/scanner.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/random.h"
-#include "open3d/core/Tensor.h"
-#include "open3d/t/geometry/RaycastingScene.h"
 
 namespace caoa {
 namespace {
-
-namespace o3c = open3d::core;
 
 constexpr uint64_t kSeed = 77;
 
@@ -34,23 +31,6 @@ const CadModel& Lamp() {
   return model;
 }
 
-// Unsigned distance of every point to the mesh surface (exact closest-point queries).
-std::vector<float> DistancesToSurface(const TriangleMesh& mesh, const Points& points) {
-  open3d::t::geometry::RaycastingScene scene;
-  o3c::Tensor vertices({static_cast<int64_t>(mesh.NumVertices()), 3}, o3c::Float32);
-  std::memcpy(vertices.GetDataPtr<float>(), mesh.vertices.data(), 12 * mesh.NumVertices());
-  o3c::Tensor faces({static_cast<int64_t>(mesh.NumFaces()), 3}, o3c::UInt32);
-  uint32_t* face_data = faces.GetDataPtr<uint32_t>();
-  for (size_t f = 0; f < mesh.NumFaces(); ++f) {
-    for (int k = 0; k < 3; ++k) face_data[3 * f + k] = static_cast<uint32_t>(mesh.faces[f][k]);
-  }
-  scene.AddTriangles(vertices, faces);
-  o3c::Tensor queries({static_cast<int64_t>(points.size()), 3}, o3c::Float32);
-  std::memcpy(queries.GetDataPtr<float>(), points.data(), 12 * points.size());
-  const o3c::Tensor distances = scene.ComputeDistance(queries).Contiguous();
-  const float* data = distances.GetDataPtr<float>();
-  return std::vector<float>(data, data + points.size());
-}
 
 float MaxOf(const std::vector<float>& values) {
   return *std::max_element(values.begin(), values.end());

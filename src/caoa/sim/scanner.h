@@ -98,6 +98,10 @@ struct SimulatedScan {
   std::vector<Eigen::Matrix4d> true_camera_poses;
 };
 
+// Unsigned distance from every point to the closest point of `mesh`'s surface (exact
+// closest-point queries). Used to measure how far scans and samples lie from the truth.
+std::vector<float> DistancesToSurface(const TriangleMesh& mesh, const Points& points);
+
 // Deterministic for a given rng state.
 SimulatedScan ScanScene(const SceneGeometry& scene, const ScanOptions& options, Rng* rng);
 

@@ -86,6 +86,15 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Im
 
 SurfaceQuery::~SurfaceQuery() = default;
 
+}  // namespace scanner_internal
+
+std::vector<float> DistancesToSurface(const TriangleMesh& mesh, const Points& points) {
+  scanner_internal::SurfaceQuery query(mesh);
+  return query.Closest(points).distance;
+}
+
+namespace scanner_internal {
+
 ClosestSurface SurfaceQuery::Closest(const Points& queries) {
   ClosestSurface closest;
   if (queries.empty()) return closest;
