@@ -12,22 +12,13 @@
 #include "caoa/sim/cad_library.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
+#include "caoa/exe/commands.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/random.h"
 
 namespace caoa {
 
 namespace {
-
-// Parses; returns -1 to continue, otherwise the exit code.
-int Parse(CLI::App* app, int argc, char** argv) {
-  try {
-    app->parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    return app->exit(error) == 0 ? 0 : 2;
-  }
-  return -1;
-}
 
 void AddLoopOptions(CLI::App* app, TrainLoopOptions* loop) {
   app->add_option("--out", loop->output_dir, "folder for checkpoint, CSV log and PNG curve")
@@ -126,7 +117,7 @@ int RunTrainSem(int argc, char** argv) {
   AddDataOptions(&app, &data, false);
   AddLoopOptions(&app, &options.loop);
   app.add_flag("--four-class", four_class, "none / 2 / 4 / inf classes instead of binary");
-  if (const int code = Parse(&app, argc, argv); code >= 0) return code;
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   if (four_class) options.model.task = SemTask::kFourClass;
   const std::vector<CadModel> library = LoadLibrary(data.library);
@@ -155,7 +146,7 @@ int RunTrainOcam(int argc, char** argv) {
   app.add_option("--sem", data.sem_checkpoint, "SEM checkpoint (omit: OCAM without SEM)");
   app.add_flag("--no-chamfer", no_chamfer, "drop the Chamfer term from the loss");
   app.add_option("--grid", options.model.grid_resolution, "occupancy grid resolution (32)");
-  if (const int code = Parse(&app, argc, argv); code >= 0) return code;
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   options.loss.use_chamfer = !no_chamfer;
   const std::vector<CadModel> library = LoadLibrary(data.library);
@@ -182,7 +173,7 @@ int RunTrainRetrieval(int argc, char** argv) {
                "caoa train-retrieval");
   AddDataOptions(&app, &data, true);
   AddLoopOptions(&app, &options.loop);
-  if (const int code = Parse(&app, argc, argv); code >= 0) return code;
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   const std::vector<CadModel> library = LoadLibrary(data.library);
   const AlignData split = LoadAlignData(data, library);
@@ -217,7 +208,7 @@ int RunEvalPose(int argc, char** argv) {
   AddDataOptions(&app, &data, true);
   app.add_option("--model", checkpoint, "OCAM checkpoint")->required();
   app.add_option("--sem", data.sem_checkpoint, "SEM checkpoint (when OCAM uses SEM)");
-  if (const int code = Parse(&app, argc, argv); code >= 0) return code;
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   const AlignmentNet net = AlignmentNet::Load(checkpoint);
   const std::vector<CadModel> library = LoadLibrary(data.library);

@@ -7,22 +7,12 @@
 #include "caoa/capcm/model.h"
 #include "caoa/capcm/train.h"
 #include "caoa/nn/runtime.h"
+#include "caoa/exe/commands.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 
 namespace caoa {
 
-namespace {
-int ParseOrExit(CLI::App* app, int argc, char** argv) {
-  try {
-    app->parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    const int code = app->exit(error);
-    return code == 0 ? 0 : 2;
-  }
-  return -1;  // Parsed: go on.
-}
-}  // namespace
 
 int RunTrainCapcm(int argc, char** argv) {
   CapcmTrainOptions options;
@@ -53,7 +43,7 @@ int RunTrainCapcm(int argc, char** argv) {
   app.add_option("--object-points", options.network.object_points, "(1024)");
   app.add_option("--context-points", options.network.context_points,
                  "(1024; 0 = the normal setting, object points only)");
-  if (const int code = ParseOrExit(&app, argc, argv); code >= 0) return code;
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.network.decoder = ParseCapcmDecoder(decoder);
   options.schedule = schedule == "cosine" ? LrSchedule::kCosine : LrSchedule::kStep;
   const CapcmTrainResult result = TrainCapcm(options);
@@ -83,7 +73,7 @@ int RunEvalCompletion(int argc, char** argv) {
   app.add_option("--pictures", options.num_pictures, "completions in the picture (4)");
   app.add_option("--output-json", out_json, "write the metrics as JSON here");
   app.add_option("--threads", threads, "LibTorch threads (0 = all cores)");
-  if (const int code = ParseOrExit(&app, argc, argv); code >= 0) return code;
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   ConfigureTorchThreads(threads);
   const CapcmModel model = CapcmModel::Load(weights);
   const DatasetReader reader = DatasetReader::Open(data, name);

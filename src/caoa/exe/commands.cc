@@ -13,6 +13,15 @@
 
 namespace caoa {
 
+int ParseCommandOptions(CLI::App* app, int argc, char** argv) {
+  try {
+    app->parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app->exit(error) == 0 ? 0 : 2;
+  }
+  return -1;
+}
+
 const std::vector<Command>& AllCommands() {
   static const std::vector<Command> kCommands = {
       {"help", "List the subcommands", RunHelp},
@@ -44,12 +53,7 @@ int RunVersion(int argc, char** argv) {
   CLI::App app("Print the version and the LibTorch / BLAS runtime", "caoa version");
   bool measure = false;
   app.add_flag("--measure", measure, "Also time a 1024^3 float matrix product");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    const int code = app.exit(error);
-    return code == 0 ? 0 : 2;
-  }
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   ConfigureTorchThreads(0);
   const TorchRuntimeInfo info = ProbeTorchRuntime(measure);
   std::printf("caoa %s\n", CAOA_VERSION);

@@ -9,7 +9,15 @@
 
 #include "caoa/dataset/sample.h"
 
+namespace CLI {
+class App;
+}  // namespace CLI
+
 namespace caoa {
+
+// Parses a subcommand's options: -1 when parsed (go on), otherwise the exit code to return
+// (0 after --help, 2 for a usage error; CLI11 has printed the message).
+int ParseCommandOptions(CLI::App* app, int argc, char** argv);
 
 struct Command {
   std::string name;

@@ -7,30 +7,12 @@
 
 #include "caoa/dataset/s2c_builder.h"
 #include "caoa/dataset/viewer.h"
+#include "caoa/exe/commands.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/shard.h"
 
 namespace caoa {
-
-int RunDatasetS2c(int argc, char** argv);
-int RunDatasetView(int argc, char** argv);
-
-namespace {
-
-// CLI11's exit code for --help is 0; every other parse error is a usage error (2).
-int ParseOrExit(CLI::App& app, int argc, char** argv, bool* done) {
-  *done = false;
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    *done = true;
-    return app.exit(error) == 0 ? 0 : 2;
-  }
-  return 0;
-}
-
-}  // namespace
 
 int RunDatasetS2c(int argc, char** argv) {
   S2cBuildOptions options;
@@ -64,9 +46,7 @@ int RunDatasetS2c(int argc, char** argv) {
   app.add_flag("--box-only", options.association.box_only,
                "with --associate: score against the posed CAD box, not its surface");
   app.add_option("--scenes", options.only_scenes, "only these scans")->delimiter(',');
-  bool done = false;
-  const int code = ParseOrExit(app, argc, argv, &done);
-  if (done) return code;
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   if (!world.empty()) {
     if (options.scans_dir.empty()) options.scans_dir = JoinPaths(world, "scans");
     if (options.annotations.empty()) {
@@ -101,9 +81,7 @@ int RunDatasetView(int argc, char** argv) {
   bool no_context = false, no_target = false;
   app.add_flag("--no-context", no_context, "hide the context points");
   app.add_flag("--no-target", no_target, "hide the target points");
-  bool done = false;
-  const int code = ParseOrExit(app, argc, argv, &done);
-  if (done) return code;
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.viewer.show_context = !no_context;
   options.viewer.show_target = !no_target;
   const int shown = ViewDataset(options);

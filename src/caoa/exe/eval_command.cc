@@ -84,12 +84,7 @@ int RunGtToCsv(int argc, char** argv) {
       ->required();
   app.add_option("--out", out, "output folder for <scan>.csv")->required();
   app.add_option("--scans", scans, "only these scan ids")->delimiter(',');
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    const int code = app.exit(error);
-    return code == 0 ? 0 : 2;
-  }
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   std::printf("wrote %d prediction files to %s\n", WriteGroundTruthCsvs(annotations, out, scans),
               out.c_str());
   return 0;
@@ -109,12 +104,7 @@ int RunEval(int argc, char** argv) {
   app.add_option("--max-translation", options.benchmark.max_translation_m, "metres (0.2)");
   app.add_option("--max-rotation", options.benchmark.max_rotation_deg, "degrees (20)");
   app.add_option("--max-scale", options.benchmark.max_scale_percent, "percent (20)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    const int code = app.exit(error);
-    return code == 0 ? 0 : 2;
-  }
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   RunEvalJob(options);
   return 0;
 }

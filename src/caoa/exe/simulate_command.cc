@@ -100,12 +100,7 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--compare-real", options.compare_real,
                  "folder of real S2C-Completion per-scene JSON files to compare statistics with");
   app.add_option("--pictures", options.pictures, "PNGs of the first N scenes (default 2)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    const int code = app.exit(error);
-    return code == 0 ? 0 : 2;
-  }
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.world = world_name.empty() ? WorldOptions() : NamedWorld(world_name, out);
   options.world.out_dir = out;
   if (scenes > 0) options.world.num_scenes = scenes;
