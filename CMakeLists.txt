@@ -18,6 +18,14 @@ if(CAOA_SANITIZE)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-sign-compare -Wno-deprecated-declarations)
 
+# libFuzzer targets for the file readers (clang only): builds just util, geometry, io and fuzz/,
+# without LibTorch, PCL or Open3D. Run them with scripts/fuzz.sh (docs/reliability.md).
+option(CAOA_BUILD_FUZZERS "Build only the libFuzzer reader targets in fuzz/ (clang)" OFF)
+if(CAOA_BUILD_FUZZERS)
+  include(fuzz/FuzzBuild.cmake)
+  return()
+endif()
+
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
