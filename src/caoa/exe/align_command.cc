@@ -119,6 +119,8 @@ int RunAlign(int argc, char** argv) {
   app.add_option("--cache-dir", cache_dir, "library embedding cache (default <out>/cache)");
   app.add_option("--shard", shard, "i/N: align scan k when k mod N == i");
   app.add_flag("--resume", job.resume, "keep scans whose alignment.json exists");
+  app.add_option("--max-scan-vertices", job.max_scan_vertices,
+                 "refuse scans with more mesh vertices (3000000, twice ScanNet's densest)");
   app.add_flag("--no-render", no_render, "skip the PNG renders");
   app.add_flag("--quiet", quiet, "no progress output");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;

@@ -177,6 +177,11 @@ TEST(Caoa, AlignRefusesBadInputsWithTheirNames) {
                                        dir.path() + " --out " + dir.File("out") + " --method icp");
   EXPECT_EQ(bad_method.exit_code, 2) << bad_method.output;
   EXPECT_NE(bad_method.output.find("unknown method 'icp'"), std::string::npos) << bad_method.output;
+  const RunResult bad_limit =
+      RunCaoa("align --scans " + dir.File("room.ply") + " --library " + dir.path() + " --out " +
+              dir.File("out") + " --max-scan-vertices 0");
+  EXPECT_EQ(bad_limit.exit_code, 2) << bad_limit.output;
+  EXPECT_NE(bad_limit.output.find("--max-scan-vertices"), std::string::npos) << bad_limit.output;
 }
 
 }  // namespace

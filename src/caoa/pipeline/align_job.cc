@@ -1,6 +1,8 @@
 #include "caoa/pipeline/align_job.h"
 
 #include <algorithm>
+#include <fstream>
+#include <optional>
 #include <set>
 
 #include "caoa/io/json.h"
@@ -10,6 +12,7 @@
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
+#include "caoa/util/string.h"
 #include "caoa/util/timer.h"
 
 namespace caoa {
@@ -42,6 +45,7 @@ void AlignJobOptions::Check() const {
                    "instance-prediction folder not found");
   CAOA_CHECK_INPUT(masks != MaskSource::kSegmenter || static_cast<bool>(segment), "--masks",
                    "segmenter masks requested but no segmenter loaded");
+  CAOA_CHECK_INPUT(max_scan_vertices >= 1, "--max-scan-vertices", "must be >= 1");
   aligner.Check();
 }
 
@@ -89,15 +93,53 @@ std::string ScanIdOfPly(const std::string& path) {
   return name;
 }
 
+// The vertex count a PLY header declares ("element vertex N"); nullopt when the header cannot be
+// read or has no such line (the reader then reports the file's own problem).
+std::optional<uint64_t> DeclaredPlyVertices(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (int lines = 0; lines < 1000 && std::getline(in, line); ++lines) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line == "end_header") break;
+    const std::vector<std::string> words = SplitWhitespace(line);
+    if (words.size() == 3 && words[0] == "element" && words[1] == "vertex") {
+      const std::optional<long long> count = ParseInt(words[2]);
+      if (count && *count >= 0) return static_cast<uint64_t>(*count);
+      return std::nullopt;
+    }
+  }
+  return std::nullopt;
+}
+
+void CheckScanVertices(const std::string& mesh_path, uint64_t vertices, uint64_t max_vertices) {
+  CAOA_CHECK_INPUT(vertices <= max_vertices, mesh_path,
+                   "scan has " << vertices << " vertices, over the limit of " << max_vertices
+                               << " (--max-scan-vertices)");
+}
+
 }  // namespace
 
-ScanNetScene ReadScanInput(const std::string& path) {
-  if (DirectoryExists(path)) return ReadScanNetScene(path);
-  CAOA_CHECK_INPUT(FileExists(path), path, "scan not found (expected a scene folder or a PLY)");
+ScanNetScene ReadScanInput(const std::string& path, uint64_t max_vertices) {
+  std::string mesh_path = path;
+  if (DirectoryExists(path)) {
+    std::string dir = path;
+    while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+    mesh_path = ScanNetPaths::ForScene(dir, Basename(dir)).mesh;
+  } else {
+    CAOA_CHECK_INPUT(FileExists(path), path, "scan not found (expected a scene folder or a PLY)");
+  }
+  if (const std::optional<uint64_t> declared = DeclaredPlyVertices(mesh_path)) {
+    CheckScanVertices(mesh_path, *declared, max_vertices);
+  }
   ScanNetScene scene;
-  scene.scene_id = ScanIdOfPly(path);
-  scene.mesh = ReadPlyMesh(path);
-  CAOA_CHECK_INPUT(!scene.mesh.vertices.empty(), path, "scan has no vertices");
+  if (DirectoryExists(path)) {
+    scene = ReadScanNetScene(path);
+  } else {
+    scene.scene_id = ScanIdOfPly(path);
+    scene.mesh = ReadPlyMesh(path);
+    CAOA_CHECK_INPUT(!scene.mesh.vertices.empty(), path, "scan has no vertices");
+  }
+  CheckScanVertices(mesh_path, scene.mesh.NumVertices(), max_vertices);
   return scene;
 }
 
@@ -172,7 +214,7 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
       continue;
     }
     try {
-      const ScanNetScene scene = ReadScanInput(path);
+      const ScanNetScene scene = ReadScanInput(path, options.max_scan_vertices);
       scan_id = scene.scene_id;
       const Timer segmentation;
       const ScanObjects objects = MasksOf(scene, path, options);

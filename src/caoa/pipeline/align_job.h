@@ -25,6 +25,12 @@ enum class MaskSource {
 MaskSource ParseMaskSource(const std::string& name);  // "gt" | "predicted" | "segmenter".
 const char* MaskSourceName(MaskSource source);
 
+// Largest scan `caoa align` takes by default: twice ScanNet's densest _vh_clean_2 mesh (about
+// 1.5M vertices; a typical scene has 50k-300k). Reading costs about 200 bytes per vertex (the
+// file, the parsed rows and the mesh with two faces per vertex), so the limit bounds a scan's
+// reader memory to about 0.6 GB; docs/reliability.md ("Resource limits") has the measurements.
+constexpr uint64_t kDefaultMaxScanVertices = 3'000'000;
+
 struct AlignJobOptions {
   // Scans: ScanNet scene folders (<id>/<id>_vh_clean_2.ply, ...) or PLY files (mesh or point
   // cloud in metres; the id is the file name without "_vh_clean_2.ply" / ".ply").
@@ -43,6 +49,9 @@ struct AlignJobOptions {
   SceneOutputOptions outputs;
   Shard shard;
   bool resume = false;  // Keep scans whose alignment.json exists.
+  // A scan with more mesh vertices is refused (recorded as that scan's failure) before its mesh
+  // is read: see kDefaultMaxScanVertices.
+  uint64_t max_scan_vertices = kDefaultMaxScanVertices;
   void Check() const;   // Throws InputError.
 };
 
@@ -65,8 +74,10 @@ std::vector<std::string> ListScanFolders(const std::string& dir);
 // expanded into its scenes (ListScanFolders).
 std::vector<std::string> ExpandScanPaths(const std::vector<std::string>& arguments);
 
-// A scan folder or PLY file as a scene (mesh only for a PLY file). Throws InputError.
-ScanNetScene ReadScanInput(const std::string& path);
+// A scan folder or PLY file as a scene (mesh only for a PLY file). Throws InputError, also for a
+// mesh of more than `max_vertices` vertices (checked in the PLY header, before the data is read).
+ScanNetScene ReadScanInput(const std::string& path,
+                           uint64_t max_vertices = kDefaultMaxScanVertices);
 
 // Aligns every scan of the shard; writes <out>/summary[.<i>-of-<N>].json. Throws InputError only
 // for problems that concern all scans (options, weights, library); a scan's own problems are

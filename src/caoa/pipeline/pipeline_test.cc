@@ -234,6 +234,63 @@ TEST_F(PipelineTest, BadScansAndMasksAreReportedWhileTheOthersAreAligned) {
   EXPECT_EQ(summary["failed_scans"].get<int>(), 1);
 }
 
+// The pipeline's input-size limit: a scan over --max-scan-vertices is refused with its file and
+// the limit named, and before its data is read (a header that declares too many vertices is
+// enough, even when the data behind it is missing).
+TEST(ReadScanInputTest, RefusesScansOverTheVertexLimit) {
+  ScopedTempDir dir;
+  TriangleMesh mesh;
+  mesh.vertices = {Vector3f(0, 0, 0), Vector3f(1, 0, 0), Vector3f(0, 1, 0), Vector3f(1, 1, 0)};
+  mesh.faces = {Vector3i(0, 1, 3), Vector3i(0, 3, 2)};
+  const std::string ply = dir.File("room.ply");
+  WritePlyMesh(ply, mesh);
+  EXPECT_EQ(ReadScanInput(ply, 4).mesh.NumVertices(), 4u);
+  EXPECT_EQ(ReadScanInput(ply).mesh.NumVertices(), 4u);  // The default limit.
+  try {
+    ReadScanInput(ply, 3);
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find(ply), std::string::npos) << message;
+    EXPECT_NE(message.find("4 vertices, over the limit of 3 (--max-scan-vertices)"),
+              std::string::npos) << message;
+  }
+  // A scene folder: the limit names its mesh.
+  CreateDirectories(dir.File("scene0001_00"));
+  const std::string scene_mesh = dir.File("scene0001_00/scene0001_00_vh_clean_2.ply");
+  WritePlyMesh(scene_mesh, mesh);
+  EXPECT_EQ(ReadScanInput(dir.File("scene0001_00/"), 4).mesh.NumVertices(), 4u);
+  try {
+    ReadScanInput(dir.File("scene0001_00"), 2);
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find(scene_mesh), std::string::npos) << error.what();
+  }
+  // Only a header (2 billion vertices, no data): the limit answers, not the reader.
+  const std::string huge = dir.File("huge.ply");
+  WriteTestFile(huge,
+                "ply\nformat binary_little_endian 1.0\nelement vertex 2000000000\n"
+                "property float x\nproperty float y\nproperty float z\nend_header\n");
+  try {
+    ReadScanInput(huge);
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("2000000000 vertices, over the limit of 3000000"),
+              std::string::npos) << error.what();
+  }
+  // Within the limit, the same file is the reader's problem (truncated data).
+  EXPECT_THROW(ReadScanInput(huge, 3000000000ull), InputError);
+  // The option itself must be at least 1.
+  AlignJobOptions job;
+  job.scans = {ply};
+  job.library = dir.path();
+  job.models_dir = dir.path();
+  job.out_dir = dir.File("out");
+  EXPECT_NO_THROW(job.Check());
+  job.max_scan_vertices = 0;
+  EXPECT_THROW(job.Check(), InputError);
+}
+
 TEST(ScanObjectsTest, LabelsAndClassIdsMapToCadSynsets) {
   EXPECT_EQ(SynsetsForLabel("Office Chair"), std::vector<std::string>{"03001627"});
   EXPECT_TRUE(SynsetsForLabel("pillow").empty());
