@@ -17,3 +17,10 @@ caoa_add_test(caoa_exe_test SOURCES caoa_test.cc DEPS caoa_exe_lib)
 if(CAOA_BUILD_TESTS)
   target_compile_definitions(caoa_exe_test PRIVATE CAOA_BINARY="$<TARGET_FILE:caoa>")
 endif()
+# Kill-part-way tests: SIGKILL `caoa` dataset builds and trainings, then --resume them.
+caoa_add_test(caoa_crash_safety_test SOURCES crash_safety_test.cc DEPS caoa_exe_lib
+              TIMEOUT 1800)
+if(CAOA_BUILD_TESTS)
+  target_compile_definitions(caoa_crash_safety_test PRIVATE CAOA_BINARY="$<TARGET_FILE:caoa>")
+  add_dependencies(caoa_crash_safety_test caoa)
+endif()

@@ -68,7 +68,9 @@ size_t BuildSyntheticDataset(const SyntheticDatasetOptions& options) {
   writer_options.options_json = StrCat("{\"generator\":", generator_json, ",\"difficulty\":\"",
                                        options.difficulty, "\",\"models\":", entries.size(), "}");
   const std::string manifest = ShardManifestPath(options.out_dir, options.name, options.shard);
-  if (options.resume && IsCompleteShard(manifest, writer_options.options_json)) {
+  // The seed is recorded beside the options, not in them: a shard of another seed is rebuilt.
+  if (options.resume && IsCompleteShard(manifest, writer_options.options_json) &&
+      DatasetReader::OpenShard(manifest).shards().front().seed == options.seed) {
     std::printf("%s is complete; kept (--resume)\n", manifest.c_str());
     return 0;
   }
