@@ -18,6 +18,10 @@ function(caoa_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()
+  if(CAOA_SANITIZE)
+    # ASan + UBSan run caoa's code 2-5x slower (scripts/sanitize.sh): more time, never a skip.
+    math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 4")
+  endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES TIMEOUT ${ARG_TIMEOUT}
