@@ -4,5 +4,5 @@ caoa_add_library(caoa_io
   DEPS caoa_geometry nlohmann_json::nlohmann_json)
 caoa_add_test(caoa_io_test
   SOURCES ply_test.cc obj_test.cc scannet_test.cc scan2cad_test.cc instance_masks_test.cc
-          prediction_csv_test.cc
+          prediction_csv_test.cc malformed_corpus_test.cc
   DEPS caoa_io)

@@ -1,6 +1,7 @@
 #include "caoa/io/instance_masks.h"
 
 #include <cmath>
+#include <limits>
 
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -9,6 +10,8 @@
 namespace caoa {
 
 std::vector<int> ReadInstanceMask(const std::string& mask_path, size_t num_vertices) {
+  CAOA_CHECK_INPUT(num_vertices <= (uint64_t{1} << 32), mask_path,
+                   "a scan of " << num_vertices << " vertices is over the limit of 2^32");
   // Each line is at least "0\n"; refuse files far larger than that could explain.
   const std::string text = ReadFileToString(mask_path, 16 * num_vertices + 1024);
   std::vector<int> vertices;
@@ -37,6 +40,7 @@ std::vector<PredictedInstance> ReadInstancePredictions(const std::string& list_p
   const std::string text = ReadFileToString(list_path, 64 << 20);
   const std::string dir = Dirname(list_path);
   std::vector<PredictedInstance> instances;
+  size_t total_vertices = 0;
   const std::vector<std::string> lines = Split(text, '\n');
   for (size_t i = 0; i < lines.size(); ++i) {
     const std::vector<std::string> fields = SplitWhitespace(lines[i]);
@@ -47,7 +51,11 @@ std::vector<PredictedInstance> ReadInstancePredictions(const std::string& list_p
     instance.mask_file = fields[0];
     const auto label = ParseInt(fields[1]);
     const auto confidence = ParseDouble(fields[2]);
-    CAOA_CHECK_INPUT(label.has_value(), list_path, "line " << i + 1 << ": bad label id");
+    CAOA_CHECK_INPUT(label.has_value() && *label >= std::numeric_limits<int>::min() &&
+                         *label <= std::numeric_limits<int>::max(),
+                     list_path, "line " << i + 1 << ": bad label id");
+    CAOA_CHECK_INPUT(instances.size() < kMaxPredictedInstances, list_path,
+                     "line " << i + 1 << ": more than " << kMaxPredictedInstances << " masks");
     CAOA_CHECK_INPUT(confidence && std::isfinite(*confidence), list_path,
                      "line " << i + 1 << ": bad confidence");
     instance.label_id = static_cast<int>(*label);
@@ -56,6 +64,10 @@ std::vector<PredictedInstance> ReadInstancePredictions(const std::string& list_p
     CAOA_CHECK_INPUT(FileExists(mask_path), list_path,
                      "line " << i + 1 << ": mask file " << mask_path << " does not exist");
     instance.vertices = ReadInstanceMask(mask_path, num_vertices);
+    total_vertices += instance.vertices.size();
+    CAOA_CHECK_INPUT(total_vertices <= kMaxPredictedMaskVertices, list_path,
+                     "line " << i + 1 << ": the masks set more than " << kMaxPredictedMaskVertices
+                             << " vertices in total");
     instances.push_back(std::move(instance));
   }
   return instances;

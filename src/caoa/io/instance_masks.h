@@ -16,6 +16,13 @@ struct PredictedInstance {
   std::vector<int> vertices;  // Indices of the vertices whose mask value is 1.
 };
 
+// Limits (InputError beyond them): a list file is at most 64 MiB and names at most
+// kMaxPredictedInstances masks; a mask file is at most 16 bytes per vertex + 1 KiB; the masks of
+// one list together set at most kMaxPredictedMaskVertices vertices (the vertex indices kept in
+// memory, 4 bytes each: 1 GiB). A ScanNet scene has < 2M vertices and a segmenter < 1000 masks.
+constexpr size_t kMaxPredictedInstances = 100'000;
+constexpr size_t kMaxPredictedMaskVertices = 256'000'000;
+
 // Reads the list and every mask. Throws InputError naming the list or mask file when a line is
 // malformed, a mask file is missing, a mask value is not 0/1, or a mask's line count differs from
 // `num_vertices`.

@@ -13,6 +13,9 @@ Json ParseJsonText(const std::string& text, const std::string& path) {
     return Json::parse(text);
   } catch (const Json::parse_error& error) {
     throw InputError(path, StrCat("invalid JSON at byte ", error.byte, ": ", error.what()));
+  } catch (const Json::exception& error) {
+    // Not only parse_error: a number too large for a double ("1e400") is out_of_range.406.
+    throw InputError(path, StrCat("invalid JSON: ", error.what()));
   }
 }
 
@@ -48,7 +51,20 @@ double RequireNumber(const Json& value, const std::string& path, const std::stri
 
 long long RequireInteger(const Json& value, const std::string& path, const std::string& where) {
   CAOA_CHECK_INPUT(value.is_number_integer(), path, where << ": expected an integer");
+  CAOA_CHECK_INPUT(!value.is_number_unsigned() ||
+                       value.get<unsigned long long>() <=
+                           static_cast<unsigned long long>(std::numeric_limits<long long>::max()),
+                   path, where << ": integer " << value.dump() << " is out of range");
   return value.get<long long>();
+}
+
+int RequireInt(const Json& value, const std::string& path, const std::string& where,
+               int min_value, int max_value) {
+  const long long number = RequireInteger(value, path, where);
+  CAOA_CHECK_INPUT(number >= min_value && number <= max_value, path,
+                   where << ": " << number << " is out of the range [" << min_value << ", "
+                         << max_value << "]");
+  return static_cast<int>(number);
 }
 
 }  // namespace caoa

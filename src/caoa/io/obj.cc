@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -27,7 +28,8 @@ int ResolveIndex(const std::string& token, size_t vertex_count, const std::strin
 
 }  // namespace
 
-TriangleMesh ParseObj(const std::string& contents, const std::string& path) {
+TriangleMesh ParseObj(const std::string& contents, const std::string& path,
+                      const ObjReadOptions& options) {
   CAOA_CHECK_INPUT(!contents.empty(), path, "empty file");
   TriangleMesh mesh;
   size_t pos = 0;
@@ -35,6 +37,9 @@ TriangleMesh ParseObj(const std::string& contents, const std::string& path) {
   while (pos < contents.size()) {
     size_t newline = contents.find('\n', pos);
     if (newline == std::string::npos) newline = contents.size();
+    CAOA_CHECK_INPUT(newline - pos <= options.max_line_bytes, path,
+                     "line " << line_number + 1 << " is " << newline - pos
+                             << " bytes long, over the limit of " << options.max_line_bytes);
     const std::string line = contents.substr(pos, newline - pos);
     pos = newline + 1;
     ++line_number;
@@ -52,8 +57,15 @@ TriangleMesh ParseObj(const std::string& contents, const std::string& path) {
                          "line " << line_number << ": bad number '" << words[k + 1] << "'");
         CAOA_CHECK_INPUT(std::isfinite(*value), path,
                          "line " << line_number << ": non-finite coordinate");
+        // Finite doubles beyond the float range (1e39) would become infinite vertices.
+        CAOA_CHECK_INPUT(std::fabs(*value) <= std::numeric_limits<float>::max(), path,
+                         "line " << line_number << ": coordinate " << words[k + 1]
+                                 << " is out of the float range");
         v[k] = static_cast<float>(*value);
       }
+      CAOA_CHECK_INPUT(mesh.vertices.size() < options.max_vertices, path,
+                       "line " << line_number << ": more than " << options.max_vertices
+                               << " vertices");
       mesh.vertices.push_back(v);
     } else if (keyword == "f") {
       CAOA_CHECK_INPUT(words.size() >= 4, path,
@@ -63,6 +75,9 @@ TriangleMesh ParseObj(const std::string& contents, const std::string& path) {
       for (size_t k = 1; k < words.size(); ++k) {
         polygon.push_back(ResolveIndex(words[k], mesh.vertices.size(), path, line_number));
       }
+      CAOA_CHECK_INPUT(mesh.faces.size() + polygon.size() - 2 <= options.max_triangles, path,
+                       "line " << line_number << ": more than " << options.max_triangles
+                               << " triangles");
       for (size_t k = 1; k + 1 < polygon.size(); ++k) {
         mesh.faces.emplace_back(polygon[0], polygon[k], polygon[k + 1]);
       }
@@ -79,7 +94,7 @@ TriangleMesh ParseObj(const std::string& contents, const std::string& path) {
 }
 
 TriangleMesh ReadObj(const std::string& path, const ObjReadOptions& options) {
-  return ParseObj(ReadFileToString(path, options.max_file_bytes), path);
+  return ParseObj(ReadFileToString(path, options.max_file_bytes), path, options);
 }
 
 void WriteObj(const std::string& path, const TriangleMesh& mesh,

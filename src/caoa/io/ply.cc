@@ -167,6 +167,12 @@ size_t ParseHeader(const std::string& contents, const std::string& path, PlyData
     }
   }
   CAOA_CHECK_INPUT(have_format, path, "header has no format line");
+  for (const PlyElement& element : ply->elements) {
+    // Rows without properties take no bytes: nothing bounds their count but the header.
+    CAOA_CHECK_INPUT(element.count == 0 || !element.properties.empty(), path,
+                     "element '" << element.name << "' has " << element.count
+                                 << " rows but no properties");
+  }
   return pos;
 }
 
@@ -185,8 +191,29 @@ void AllocateColumns(PlyElement* element) {
   }
 }
 
+// Counts the values an element's columns will hold (one per scalar and one list offset per row)
+// against options.max_total_values, before they are allocated. Counts are <= max_element_count
+// and a header line has < 4096 bytes, so the sum cannot overflow.
+void CountColumns(const PlyElement& element, const std::string& path,
+                  const PlyReadOptions& options, uint64_t* values) {
+  *values += static_cast<uint64_t>(element.count) * element.properties.size();
+  CAOA_CHECK_INPUT(*values <= options.max_total_values, path,
+                   "element '" << element.name << "' brings the values in memory over the limit of "
+                               << options.max_total_values);
+}
+
+// Counts list items against options.max_total_values.
+void CountListItems(size_t count, const PlyElement& element, size_t row, const std::string& path,
+                    const PlyReadOptions& options, uint64_t* values) {
+  *values += count;
+  CAOA_CHECK_INPUT(*values <= options.max_total_values, path,
+                   "'" << element.name << "' row " << row << ": over the limit of "
+                       << options.max_total_values << " values in memory");
+}
+
 void ParseBinaryBody(const std::string& contents, size_t pos, const std::string& path,
-                     PlyData* ply) {
+                     const PlyReadOptions& options, PlyData* ply) {
+  uint64_t values = 0;
   const bool swap = ply->format == PlyFormat::kBinaryBigEndian;  // Hosts are little endian.
   const char* data = contents.data();
   const size_t end = contents.size();
@@ -201,6 +228,7 @@ void ParseBinaryBody(const std::string& contents, size_t pos, const std::string&
                                         << "' rows (at least " << min_row_bytes
                                         << " bytes each) but only " << remaining
                                         << " bytes remain: truncated file or wrong count");
+    CountColumns(element, path, options, &values);
     AllocateColumns(&element);
     for (size_t row = 0; row < element.count; ++row) {
       for (size_t p = 0; p < element.properties.size(); ++p) {
@@ -225,6 +253,7 @@ void ParseBinaryBody(const std::string& contents, size_t pos, const std::string&
         CAOA_CHECK_INPUT(count <= (end - pos) / size, path,
                          "list of " << count << " items in '" << element.name << "' row " << row
                                     << " runs past the end of the file");
+        CountListItems(count, element, row, path, options, &values);
         for (size_t i = 0; i < count; ++i) {
           element.list_values[p].push_back(DecodeBinary(data + pos, property.type, swap));
           pos += size;
@@ -270,7 +299,8 @@ bool NextAsciiNumber(const std::string& contents, size_t* pos, double* value, bo
 }
 
 void ParseAsciiBody(const std::string& contents, size_t pos, const std::string& path,
-                    PlyData* ply) {
+                    const PlyReadOptions& options, PlyData* ply) {
+  uint64_t values = 0;
   for (PlyElement& element : ply->elements) {
     const size_t remaining = contents.size() - pos;
     const size_t per_row = std::max<size_t>(1, element.properties.size());
@@ -279,6 +309,7 @@ void ParseAsciiBody(const std::string& contents, size_t pos, const std::string& 
                      "header declares " << element.count << " '" << element.name
                                         << "' rows but only " << remaining
                                         << " bytes remain: truncated file or wrong count");
+    CountColumns(element, path, options, &values);
     AllocateColumns(&element);
     for (size_t row = 0; row < element.count; ++row) {
       for (size_t p = 0; p < element.properties.size(); ++p) {
@@ -298,6 +329,7 @@ void ParseAsciiBody(const std::string& contents, size_t pos, const std::string& 
                              value <= static_cast<double>(contents.size() - pos),
                          path, "bad list length in '" << element.name << "' row " << row);
         const size_t count = static_cast<size_t>(value);
+        CountListItems(count, element, row, path, options, &values);
         for (size_t i = 0; i < count; ++i) {
           CAOA_CHECK_INPUT(NextAsciiNumber(contents, &pos, &value, &malformed), path,
                            "file ends inside a list in '" << element.name << "' row " << row);
@@ -337,9 +369,9 @@ PlyData ParsePly(const std::string& contents, const std::string& path,
   PlyData ply;
   const size_t data_start = ParseHeader(contents, path, &ply, options);
   if (ply.format == PlyFormat::kAscii) {
-    ParseAsciiBody(contents, data_start, path, &ply);
+    ParseAsciiBody(contents, data_start, path, options, &ply);
   } else {
-    ParseBinaryBody(contents, data_start, path, &ply);
+    ParseBinaryBody(contents, data_start, path, options, &ply);
   }
   return ply;
 }
@@ -363,16 +395,28 @@ void ReadVertices(const PlyData& ply, const std::string& path, Points* positions
   }
   const size_t n = vertex->count;
   positions->resize(n);
+  constexpr double kFloatMax = std::numeric_limits<float>::max();
   for (size_t i = 0; i < n; ++i) {
+    for (int p : {x, y, z}) {
+      const double value = vertex->scalars[p][i];
+      CAOA_CHECK_INPUT(std::isfinite(value), path,
+                       "vertex " << i << " has a non-finite coordinate (NaN or infinity)");
+      // A double beyond the float range would become an infinite coordinate.
+      CAOA_CHECK_INPUT(std::fabs(value) <= kFloatMax, path,
+                       "vertex " << i << " has a coordinate " << value
+                                 << " out of the float range");
+    }
     (*positions)[i] = Vector3f(vertex->scalars[x][i], vertex->scalars[y][i], vertex->scalars[z][i]);
-    CAOA_CHECK_INPUT((*positions)[i].allFinite(), path,
-                     "vertex " << i << " has a non-finite coordinate (NaN or infinity)");
   }
   const int r = vertex->FindProperty("red");
   const int g = vertex->FindProperty("green");
   const int b = vertex->FindProperty("blue");
   if (colors) colors->clear();
-  if (colors && r >= 0 && g >= 0 && b >= 0 && !vertex->properties[r].is_list) {
+  if (colors && r >= 0 && g >= 0 && b >= 0) {
+    for (int p : {r, g, b}) {
+      CAOA_CHECK_INPUT(!vertex->properties[p].is_list, path,
+                       "vertex colour '" << vertex->properties[p].name << "' is a list");
+    }
     // Integer colours are 0..255; float colours are already 0..1.
     const double divisor = IsIntegerType(vertex->properties[r].type) ? 255.0 : 1.0;
     colors->resize(n);
@@ -386,6 +430,10 @@ void ReadVertices(const PlyData& ply, const std::string& path, Points* positions
   const int nz = vertex->FindProperty("nz");
   if (normals) normals->clear();
   if (normals && nx >= 0 && ny >= 0 && nz >= 0) {
+    for (int p : {nx, ny, nz}) {
+      CAOA_CHECK_INPUT(!vertex->properties[p].is_list, path,
+                       "vertex normal '" << vertex->properties[p].name << "' is a list");
+    }
     normals->resize(n);
     for (size_t i = 0; i < n; ++i) {
       (*normals)[i] = Vector3f(vertex->scalars[nx][i], vertex->scalars[ny][i],

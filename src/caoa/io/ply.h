@@ -53,6 +53,9 @@ struct PlyReadOptions {
   uint64_t max_file_bytes = 2ull << 30;
   // Any single element with more rows is refused (ScanNet's densest meshes have ~1.5M vertices).
   uint64_t max_element_count = 50'000'000;
+  // Values held in memory (8 bytes each, as double): scalars, one list offset per row and the
+  // list items, over all elements; 256M values = 2 GiB. A ScanNet mesh has ~25M.
+  uint64_t max_total_values = 256'000'000;
 };
 
 // Throws InputError naming the file for every malformed input: bad magic, unknown format or type,

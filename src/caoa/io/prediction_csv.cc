@@ -10,7 +10,9 @@
 namespace caoa {
 
 std::vector<PredictionRow> ReadPredictionCsv(const std::string& path) {
-  const std::string text = ReadFileToString(path, 256 << 20);
+  const std::string text = ReadFileToString(path, 64 << 20);
+  CAOA_CHECK_INPUT(!Trim(text).empty(), path,
+                   "empty file (expected at least the header row catid_cad,id_cad,tx,...)");
   std::vector<PredictionRow> rows;
   const std::vector<std::string> lines = Split(text, '\n');
   bool first = true;
@@ -27,6 +29,8 @@ std::vector<PredictionRow> ReadPredictionCsv(const std::string& path) {
       }
       continue;
     }
+    CAOA_CHECK_INPUT(rows.size() < kMaxPredictionRows, path,
+                     "line " << i + 1 << ": more than " << kMaxPredictionRows << " rows");
     CAOA_CHECK_INPUT(fields.size() == 12, path,
                      "line " << i + 1 << ": expected 12 columns, got " << fields.size());
     double values[10];
@@ -42,6 +46,8 @@ std::vector<PredictionRow> ReadPredictionCsv(const std::string& path) {
     row.id_cad = fields[1];
     row.raw_wxyz = Eigen::Vector4d(values[3], values[4], values[5], values[6]);
     CAOA_CHECK_INPUT(row.raw_wxyz.norm() > 1e-12, path, "line " << i + 1 << ": zero quaternion");
+    CAOA_CHECK_INPUT(std::isfinite(row.raw_wxyz.norm()), path,
+                     "line " << i + 1 << ": quaternion too large (its norm overflows)");
     const Eigen::Vector3d scale(values[7], values[8], values[9]);
     CAOA_CHECK_INPUT((scale.array() > 0).all(), path,
                      "line " << i + 1 << ": scale must be positive");

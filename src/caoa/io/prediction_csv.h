@@ -21,6 +21,9 @@ struct PredictionRow {
 // The public evaluator always skips the first row as a header; so does this reader (a warning is
 // logged when that row looks like data). Malformed rows (wrong column count, unparsable or
 // non-finite numbers, a zero quaternion, a non-positive scale) throw InputError.
+// Limits: a file of at most 64 MiB and kMaxPredictionRows rows (a Scan2CAD scan has < 100
+// objects); a file without even the header row is refused as empty.
+constexpr size_t kMaxPredictionRows = 1'000'000;
 std::vector<PredictionRow> ReadPredictionCsv(const std::string& path);
 void WritePredictionCsv(const std::string& path, const std::vector<PredictionRow>& rows);
 // Every `<scan>.csv` in a folder, keyed by scan id.

@@ -1,5 +1,7 @@
 #include "caoa/io/scan2cad.h"
 
+#include <cmath>
+
 #include "caoa/io/json.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -44,6 +46,8 @@ Pose9 ParseTrs(const Json& trs, const std::string& path, const std::string& wher
   const Eigen::Vector3d s =
       RequireVector<3>(RequireField(trs, "scale", path, where), path, where + ".scale");
   CAOA_CHECK_INPUT(q.norm() > 1e-9, path, where << ".rotation: zero quaternion");
+  CAOA_CHECK_INPUT(std::isfinite(q.norm()), path,
+                   where << ".rotation: quaternion too large (its norm overflows)");
   CAOA_CHECK_INPUT((s.array() != 0.0).all(), path, where << ".scale: zero scale");
   return Pose9::FromWxyz(t, {q[0], q[1], q[2], q[3]}, s);
 }
@@ -93,10 +97,8 @@ ScanAnnotation ParseScan(const Json& record, const std::string& path, const std:
       throw InputError(path, at + ".sym: unknown symmetry label '" + sym + "'");
     }
     if (m.contains("scannet_instance_id")) {
-      model.scannet_instance_id = static_cast<int>(
-          RequireInteger(m["scannet_instance_id"], path, at + ".scannet_instance_id"));
-      CAOA_CHECK_INPUT(model.scannet_instance_id >= -1, path,
-                       at << ".scannet_instance_id: must be >= -1");
+      model.scannet_instance_id =
+          RequireInt(m["scannet_instance_id"], path, at + ".scannet_instance_id", -1);
     }
     model.keypoints_cad = ParseKeypoints(m, "keypoints_cad", path, at);
     model.keypoints_scan = ParseKeypoints(m, "keypoints_scan", path, at);
@@ -179,9 +181,7 @@ CadAppearances ReadCadAppearances(const std::string& path) {
   for (const auto& [scan, models] : json.items()) {
     CAOA_CHECK_INPUT(models.is_object(), path, scan << ": expected an object of counts");
     for (const auto& [key, count] : models.items()) {
-      const long long n = RequireInteger(count, path, scan + "." + key);
-      CAOA_CHECK_INPUT(n >= 0, path, scan << "." << key << ": negative count");
-      appearances[scan][key] = static_cast<int>(n);
+      appearances[scan][key] = RequireInt(count, path, scan + "." + key, 0);
     }
   }
   return appearances;

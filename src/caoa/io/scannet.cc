@@ -1,6 +1,8 @@
 #include "caoa/io/scannet.h"
 
+#include <cmath>
 #include <sstream>
+#include <utility>
 
 #include "caoa/io/json.h"
 #include "caoa/io/ply.h"
@@ -21,16 +23,15 @@ Aggregation ReadAggregation(const std::string& path) {
     const std::string where = StrCat("segGroups[", i, "]");
     const Json& g = groups[i];
     SegGroup group;
-    group.id = static_cast<int>(RequireInteger(RequireField(g, "id", path, where), path, where));
-    group.object_id = g.contains("objectId")
-                          ? static_cast<int>(RequireInteger(g["objectId"], path, where + ".objectId"))
-                          : group.id;
+    group.id = RequireInt(RequireField(g, "id", path, where), path, where + ".id");
+    group.object_id =
+        g.contains("objectId") ? RequireInt(g["objectId"], path, where + ".objectId") : group.id;
     group.label = RequireString(RequireField(g, "label", path, where), path, where + ".label");
     const Json& segments = RequireField(g, "segments", path, where);
     CAOA_CHECK_INPUT(segments.is_array(), path, where << ".segments: expected an array");
     group.segments.reserve(segments.size());
     for (const Json& s : segments) {
-      group.segments.push_back(static_cast<int>(RequireInteger(s, path, where + ".segments")));
+      group.segments.push_back(RequireInt(s, path, where + ".segments"));
     }
     aggregation.seg_groups.push_back(std::move(group));
   }
@@ -58,9 +59,7 @@ Segmentation ReadSegmentation(const std::string& path) {
   CAOA_CHECK_INPUT(indices.is_array(), path, "segIndices: expected an array");
   segmentation.seg_indices.reserve(indices.size());
   for (size_t i = 0; i < indices.size(); ++i) {
-    CAOA_CHECK_INPUT(indices[i].is_number_integer(), path,
-                     "segIndices[" << i << "]: expected an integer");
-    segmentation.seg_indices.push_back(indices[i].get<int>());
+    segmentation.seg_indices.push_back(RequireInt(indices[i], path, StrCat("segIndices[", i, "]")));
   }
   return segmentation;
 }
@@ -99,12 +98,23 @@ SceneMeta ReadSceneMeta(const std::string& path) {
   double width = meta.depth_width, height = meta.depth_height;
   number("depthWidth", &width);
   number("depthHeight", &height);
+  // Checked before the conversion to int (a NaN or 1e30 width would be undefined behaviour).
+  for (const auto& [key, value] : {std::pair<const char*, double>{"depthWidth", width},
+                                   std::pair<const char*, double>{"depthHeight", height}}) {
+    CAOA_CHECK_INPUT(value >= 1 && value <= 100000 && value == std::floor(value), path,
+                     key << ": expected a whole number of pixels in [1, 100000], got " << value);
+  }
   meta.depth_width = static_cast<int>(width);
   meta.depth_height = static_cast<int>(height);
   number("fx_depth", &meta.fx_depth);
   number("fy_depth", &meta.fy_depth);
   number("mx_depth", &meta.mx_depth);
   number("my_depth", &meta.my_depth);
+  CAOA_CHECK_INPUT(std::isfinite(meta.fx_depth) && std::isfinite(meta.fy_depth) &&
+                       meta.fx_depth > 0 && meta.fy_depth > 0,
+                   path, "fx_depth / fy_depth: expected finite positive focal lengths");
+  CAOA_CHECK_INPUT(std::isfinite(meta.mx_depth) && std::isfinite(meta.my_depth), path,
+                   "mx_depth / my_depth: expected finite numbers");
   if (meta.values.count("sceneType")) meta.scene_type = meta.values["sceneType"];
   const auto axis = meta.values.find("axisAlignment");
   if (axis != meta.values.end()) {
