@@ -347,6 +347,50 @@ TEST_F(CapcmTest, LearningRateSchedules) {
   EXPECT_DOUBLE_EQ(CapcmLearningRate(options, 11), 5e-6);
 }
 
+TEST_F(CapcmTest, SeveralDatasetsAreMixedInOneTraining) {
+  ScopedTempDir data;
+  WriteSyntheticDataset(data.path(), 8, 4);
+  // A second, object-only dataset of another kind (as SN-Indoor beside S2C-Completion).
+  ShardWriterOptions writer_options;
+  writer_options.dir = data.path();
+  writer_options.name = "tiny_sn";
+  writer_options.kind = DatasetKind::kSnIndoor;
+  DatasetShardWriter writer(writer_options);
+  for (int i = 0; i < 8; ++i) {
+    CompletionSample sample = MakeSyntheticSample(500 + i, "train");
+    sample.kind = DatasetKind::kSnIndoor;
+    sample.sample_id = "sn/" + std::to_string(i);
+    sample.context.clear();
+    writer.Add(sample);
+  }
+  writer.Commit();
+  ScopedTempDir out;
+  auto train = [&](const std::string& names, const std::string& run) {
+    CapcmTrainOptions options = TinyTraining(data.path(), out.File(run));
+    options.dataset_name = names;
+    options.val_dataset_name = "tiny";
+    options.epochs = 1;
+    return TrainCapcm(options);
+  };
+  const CapcmTrainResult mixed = train("tiny,tiny_sn", "mixed");
+  ASSERT_EQ(mixed.history.size(), 1u);
+  EXPECT_TRUE(std::isfinite(mixed.history[0].train_loss));
+  EXPECT_TRUE(std::isfinite(mixed.history[0].val_cd_l1_x1000));
+  train("tiny", "alone");
+  train("tiny,tiny_sn", "mixed_again");
+  ExpectSameParameters(out.File("mixed/weights.pt"), out.File("mixed_again/weights.pt"));
+  const CapcmModel a = CapcmModel::Load(out.File("mixed/weights.pt"));
+  const CapcmModel b = CapcmModel::Load(out.File("alone/weights.pt"));
+  EXPECT_FALSE(torch::equal(a.impl().net->parameters()[0], b.impl().net->parameters()[0]));
+  // A dataset name that is not in the folder is named in the error.
+  try {
+    train("tiny,missing_set", "broken");
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("missing_set"), std::string::npos) << error.what();
+  }
+}
+
 TEST_F(CapcmTest, TinyModelTrainsResumesAndIsReproducible) {
   ScopedTempDir data;
   WriteSyntheticDataset(data.path(), 16, 4);

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <sstream>
 
 #include "caoa/capcm/model_internal.h"
@@ -15,6 +17,7 @@
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
+#include "caoa/util/random.h"
 #include "caoa/util/timer.h"
 
 namespace caoa {
@@ -49,9 +52,64 @@ LoaderOptions MakeLoaderOptions(const CapcmTrainOptions& options, const std::str
   // Float precision: scan-frame coordinates are metres from the room corner; the network
   // normalises per sample anyway.
   loader.center_on_object = true;
+  loader.synthetic_to_scan_axes = options.synthetic_to_scan_axes;
   loader.seed = options.seed;
   loader.prefetch_batches = 2;
   return loader;
+}
+
+// The batches of several datasets' train splits in one epoch: every loader's batches, in an order
+// shuffled per epoch (seeded); each batch comes from one dataset.
+class MixedBatches {
+ public:
+  MixedBatches(std::vector<std::unique_ptr<BatchLoader>> loaders, uint64_t seed)
+      : loaders_(std::move(loaders)), seed_(seed) {}
+
+  size_t batches_per_epoch() const {
+    size_t total = 0;
+    for (const auto& loader : loaders_) total += loader->batches_per_epoch();
+    return total;
+  }
+
+  void StartEpoch(int epoch) {
+    order_.clear();
+    for (size_t i = 0; i < loaders_.size(); ++i) {
+      loaders_[i]->StartEpoch(epoch);
+      order_.insert(order_.end(), loaders_[i]->batches_per_epoch(), i);
+    }
+    Rng rng(DeriveSeed(seed_, "capcm-mix", static_cast<uint64_t>(epoch)));
+    for (size_t i = order_.size(); i > 1; --i) {
+      std::swap(order_[i - 1], order_[rng.UniformInt(0, static_cast<int>(i) - 1)]);
+    }
+    next_ = 0;
+  }
+
+  bool Next(Batch* batch) {
+    while (next_ < order_.size()) {
+      if (loaders_[order_[next_++]]->Next(batch)) return true;
+    }
+    return false;
+  }
+
+ private:
+  std::vector<std::unique_ptr<BatchLoader>> loaders_;
+  uint64_t seed_;
+  std::vector<size_t> order_;  // Loader of each batch of this epoch.
+  size_t next_ = 0;
+};
+
+std::vector<std::string> DatasetNames(const std::string& names) {
+  std::vector<std::string> result;
+  std::string current;
+  for (const char c : names + ",") {
+    if (c != ',') {
+      current += c;
+    } else if (!current.empty()) {
+      result.push_back(current);
+      current.clear();
+    }
+  }
+  return result;
 }
 
 void SetLearningRate(torch::optim::AdamW* optimizer, double learning_rate) {
@@ -68,7 +126,7 @@ torch::Tensor CompletionLoss(const CapcmOutput& output, const torch::Tensor& tar
 }
 
 double TrainEpoch(const CapcmTrainOptions& options, int epoch, CapcmNet net,
-                  torch::optim::AdamW* optimizer, BatchLoader* loader) {
+                  torch::optim::AdamW* optimizer, MixedBatches* loader) {
   net->train();
   size_t num_batches = loader->batches_per_epoch();
   if (options.max_batches_per_epoch > 0) {
@@ -238,7 +296,7 @@ int64_t PeakRssKb() {
 }  // namespace
 
 void CapcmTrainOptions::Check() const {
-  CAOA_CHECK_INPUT(!dataset_dir.empty() && !dataset_name.empty(), "--data",
+  CAOA_CHECK_INPUT(!dataset_dir.empty() && !DatasetNames(dataset_name).empty(), "--data",
                    "dataset folder and name are required");
   CAOA_CHECK_INPUT(!out_dir.empty(), "--out", "required");
   network.Check();
@@ -272,9 +330,20 @@ CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
   options.Check();
   ConfigureTorchThreads(options.threads);
   CreateDirectories(options.out_dir);
-  const DatasetReader reader = DatasetReader::Open(options.dataset_dir, options.dataset_name);
-  CAOA_CHECK_INPUT(!reader.IndicesOfSplit(options.train_split).empty(), options.dataset_dir,
-                   "no samples in split '" << options.train_split << "'");
+  std::vector<DatasetReader> readers;
+  for (const std::string& name : DatasetNames(options.dataset_name)) {
+    readers.push_back(DatasetReader::Open(options.dataset_dir, name));
+    CAOA_CHECK_INPUT(!readers.back().IndicesOfSplit(options.train_split).empty(),
+                     readers.back().shards().front().manifest_path,
+                     "no samples in split '" << options.train_split << "'");
+  }
+  std::optional<DatasetReader> separate_val_reader;
+  if (!options.val_dataset_name.empty()) {
+    separate_val_reader = DatasetReader::Open(
+        options.val_dataset_dir.empty() ? options.dataset_dir : options.val_dataset_dir,
+        options.val_dataset_name);
+  }
+  const DatasetReader& val_reader = separate_val_reader ? *separate_val_reader : readers.front();
 
   CapcmTrainResult result;
   result.checkpoint_path = JoinPaths(options.out_dir, "checkpoint.pt");
@@ -293,11 +362,16 @@ CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
   }
   result.first_epoch_run = last_epoch + 1;
 
-  BatchLoader train_loader(&reader, MakeLoaderOptions(options, options.train_split, true));
+  std::vector<std::unique_ptr<BatchLoader>> train_loaders;
+  for (const DatasetReader& reader : readers) {
+    train_loaders.push_back(std::make_unique<BatchLoader>(
+        &reader, MakeLoaderOptions(options, options.train_split, /*shuffle=*/true)));
+  }
+  MixedBatches train_loader(std::move(train_loaders), options.seed);
   std::unique_ptr<BatchLoader> val_loader;
-  if (!options.val_split.empty() && !reader.IndicesOfSplit(options.val_split).empty()) {
+  if (!options.val_split.empty() && !val_reader.IndicesOfSplit(options.val_split).empty()) {
     val_loader = std::make_unique<BatchLoader>(
-        &reader, MakeLoaderOptions(options, options.val_split, /*shuffle=*/false));
+        &val_reader, MakeLoaderOptions(options, options.val_split, /*shuffle=*/false));
   }
   for (int epoch = last_epoch + 1; epoch <= options.epochs; ++epoch) {
     Timer timer;

@@ -20,10 +20,20 @@ namespace caoa {
 enum class LrSchedule { kStep, kCosine };
 
 struct CapcmTrainOptions {
-  std::string dataset_dir;  // DatasetReader::Open(dataset_dir, dataset_name).
+  std::string dataset_dir;  // DatasetReader::Open(dataset_dir, name) for each name.
+  // One dataset name, or several separated by commas ("snindoor,s2c_train"): the train splits
+  // of all of them are mixed, every batch drawn from one dataset in a seeded order per epoch, so
+  // that an epoch sees every training sample once (the paper's SN-Indoor + S2C-C mix, where only
+  // the S2C-Completion samples carry context).
   std::string dataset_name;
   std::string train_split = "train";
   std::string val_split = "test";  // "" skips validation.
+  // Validation dataset (folder, name); empty: the first training dataset.
+  std::string val_dataset_dir;
+  std::string val_dataset_name;
+  // Synthetic samples (ShapeNet frame, +Y up) are turned to +Z up with a random heading, the
+  // scans' convention (LoaderOptions::synthetic_to_scan_axes).
+  bool synthetic_to_scan_axes = true;
   std::string out_dir;
   CapcmNetworkOptions network;
   int epochs = 200;             // Paper: 200 epochs or until convergence.

@@ -10,6 +10,8 @@
 #include <cstring>
 #include <map>
 
+#include <Eigen/Geometry>
+
 #include "caoa/geometry/sampling.h"
 #include "caoa/io/json.h"
 #include "caoa/util/check.h"
@@ -616,11 +618,37 @@ void LoaderOptions::Check() const {
                    "'" << split << "': expected train, test or empty");
 }
 
+namespace {
+
+// The sample's three point sets rotated by R_z(heading) * R_x(+90 deg): the model frame's +Y up
+// becomes +Z up; the heading is uniform in [0, 2 pi).
+CompletionSample TurnedToScanAxes(const CompletionSample& sample, Rng* rng) {
+  const float heading = static_cast<float>(2.0 * M_PI * rng->Uniform());
+  const Eigen::Matrix3f rotation =
+      (Eigen::AngleAxisf(heading, Vector3f::UnitZ()) *
+       Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Vector3f::UnitX()))
+          .toRotationMatrix();
+  CompletionSample turned = sample;
+  for (Points* points : {&turned.object, &turned.context, &turned.target}) {
+    for (Vector3f& p : *points) p = rotation * p;
+  }
+  return turned;
+}
+
+}  // namespace
+
 void ResampleForBatch(const CompletionSample& sample, const LoaderOptions& options,
                       uint64_t sample_seed, float* inputs, float* targets, float* center) {
   CAOA_CHECK(!sample.object.empty()) << "sample '" << sample.sample_id << "' has no object";
   CAOA_CHECK(!sample.target.empty()) << "sample '" << sample.sample_id << "' has no target";
   Rng rng(sample_seed);
+  if (options.synthetic_to_scan_axes && sample.kind != DatasetKind::kS2cCompletion) {
+    const CompletionSample turned = TurnedToScanAxes(sample, &rng);
+    LoaderOptions as_is = options;
+    as_is.synthetic_to_scan_axes = false;
+    ResampleForBatch(turned, as_is, rng.NextU64(), inputs, targets, center);
+    return;
+  }
   const Vector3f offset =
       options.center_on_object ? Aabb::FromPoints(sample.object).Center() : Vector3f::Zero();
   const size_t input_points = options.object_points + options.context_points;

@@ -156,6 +156,11 @@ struct LoaderOptions {
   bool drop_last = false;       // Drop the last, smaller batch of an epoch.
   // Subtracts the centre of the object's box from inputs and targets (Batch::centers keeps it).
   bool center_on_object = false;
+  // Turns synthetic samples (ShapeNet model frame, +Y up, canonical heading) into the scans'
+  // convention (+Z up) with a random heading about +Z drawn from the sample seed, so that a
+  // network trained on them meets S2C-Completion objects (+Z up, any heading) in their own frame.
+  // S2C-Completion samples are left as they are.
+  bool synthetic_to_scan_axes = false;
   uint64_t seed = 1;         // Order and resampling: DeriveSeed(seed, ..., epoch / sample).
   int prefetch_batches = 4;  // Batches prepared ahead on background threads (0 = inline).
   void Check() const;        // Throws InputError.

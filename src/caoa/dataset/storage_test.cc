@@ -302,6 +302,50 @@ TEST(Loader, ResamplesToFixedSizesWithFlags) {
                Error);
 }
 
+TEST(Loader, SyntheticSamplesAreTurnedToZUpWithARandomHeading) {
+  // A flat, tall synthetic object: 2 high along the model frame's +Y (up), thin in x and z.
+  CompletionSample sample;
+  sample.kind = DatasetKind::kSnIndoor;
+  sample.sample_id = "tall/0";
+  Rng rng(4);
+  for (int i = 0; i < 200; ++i) {
+    sample.object.emplace_back(rng.Uniform(-0.1, 0.1), rng.Uniform(0.0, 2.0), rng.Uniform(-0.1, 0.1));
+  }
+  sample.target = sample.object;
+  LoaderOptions options;
+  options.object_points = 200;
+  options.context_points = 0;
+  options.target_points = 200;
+  options.synthetic_to_scan_axes = true;
+  std::vector<float> inputs(200 * 4), targets(200 * 3), centre(3);
+  auto extents = [&](const std::vector<float>& rows, int stride) {
+    Eigen::Array3f low = Eigen::Array3f::Constant(1e9f), high = -low;
+    for (size_t i = 0; i + stride <= rows.size(); i += stride) {
+      const Eigen::Array3f p(rows[i], rows[i + 1], rows[i + 2]);
+      low = low.min(p);
+      high = high.max(p);
+    }
+    return Eigen::Array3f(high - low);
+  };
+  std::vector<float> headings_x;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    ResampleForBatch(sample, options, seed, inputs.data(), targets.data(), centre.data());
+    const Eigen::Array3f extent = extents(inputs, 4);
+    EXPECT_GT(extent.z(), 1.9f) << "model +Y must become +Z (seed " << seed << ")";
+    EXPECT_LT(extent.x(), 0.3f);
+    EXPECT_LT(extent.y(), 0.3f);
+    EXPECT_GT(extents(targets, 3).z(), 1.9f);
+    headings_x.push_back(inputs[0]);
+  }
+  // The heading depends on the seed: the same point lands elsewhere.
+  EXPECT_NE(headings_x[0], headings_x[1]);
+  // S2C-Completion samples (already +Z up in the scan frame) are left as they are.
+  sample.kind = DatasetKind::kS2cCompletion;
+  ResampleForBatch(sample, options, 1, inputs.data(), targets.data(), centre.data());
+  EXPECT_GT(extents(inputs, 4).y(), 1.9f);
+  EXPECT_LT(extents(inputs, 4).z(), 0.3f);
+}
+
 TEST(Loader, EpochVisitsEverySampleOnceDeterministically) {
   ScopedTempDir dir;
   WriteSamples(dir.path(), 11);

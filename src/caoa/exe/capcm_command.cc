@@ -20,7 +20,16 @@ int RunTrainCapcm(int argc, char** argv) {
   std::string schedule = "step";
   CLI::App app("Train CAPCM, the context-aware point cloud completion network", "caoa train-capcm");
   app.add_option("--data", options.dataset_dir, "dataset folder (dataset/storage.h)")->required();
-  app.add_option("--name", options.dataset_name, "dataset name in the folder")->required();
+  app.add_option("--name", options.dataset_name,
+                 "dataset name in the folder; several separated by commas are mixed")
+      ->required();
+  app.add_option("--val-data", options.val_dataset_dir, "validation dataset folder (--data)");
+  app.add_option("--val-name", options.val_dataset_name,
+                 "validation dataset (the first --name)");
+  bool keep_synthetic_axes = false;
+  app.add_flag("--keep-synthetic-axes", keep_synthetic_axes,
+               "train on synthetic samples in the ShapeNet frame (+Y up, canonical heading) "
+               "instead of turning them to +Z up with a random heading");
   app.add_option("--out", options.out_dir, "checkpoint, weights, log.csv, curve.png")->required();
   app.add_option("--train-split", options.train_split, "(train)");
   app.add_option("--val-split", options.val_split, "('' skips validation) (test)");
@@ -45,6 +54,7 @@ int RunTrainCapcm(int argc, char** argv) {
                  "(1024; 0 = the normal setting, object points only)");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.network.decoder = ParseCapcmDecoder(decoder);
+  options.synthetic_to_scan_axes = !keep_synthetic_axes;
   options.schedule = schedule == "cosine" ? LrSchedule::kCosine : LrSchedule::kStep;
   const CapcmTrainResult result = TrainCapcm(options);
   const CapcmEpochRecord& last = result.history.back();
