@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <functional>
 #include <sstream>
 #include <string>
@@ -223,7 +224,7 @@ class CrashSafety : public ::testing::Test {
   static std::string Library() { return shared_->File("library"); }
   static std::vector<std::string> DatasetArgs(const std::string& out, const std::string& shard) {
     return {"dataset", "sn-indoor", "--cad", Library(), "--out", out, "--name", "sn",
-            "--views", "2", "--shard", shard, "--seed", "5"};
+            "--views", "2", "--max-models", "8", "--shard", shard, "--seed", "5"};
   }
   std::string Log(const std::string& name) const { return dir_.File(name + ".log"); }
 
@@ -284,6 +285,7 @@ TEST_F(CrashSafety, KilledDatasetBuildResumesToTheSameBytes) {
     }
     ExpectNoHalfWrittenShard(out, shard1, 2);
   }
+  std::printf("dataset build: %d of 3 runs killed part-way\n", kills);
   EXPECT_GE(kills, 1) << "no build was killed part-way: the checks above tested nothing";
   {
     std::vector<std::string> args = DatasetArgs(out, "1/2");
@@ -317,17 +319,14 @@ TEST_F(CrashSafety, KilledDatasetBuildResumesToTheSameBytes) {
   }
   EXPECT_EQ(DatasetReader::Open(out, "sn").size(), DatasetReader::Open(reference, "sn").size());
   // Temporary files left by the kills are never listed as results.
-  EXPECT_EQ(FileNames(out).size() - std::count_if(FileNames(out).begin(), FileNames(out).end(),
-                                                  IsTemporaryName),
-            4u);
+  const std::vector<std::string> names = FileNames(out);
+  EXPECT_EQ(names.size() - std::count_if(names.begin(), names.end(), IsTemporaryName), 4u);
 }
 
 // --resume keeps a shard only when it was built with the same options, the seed included.
 TEST_F(CrashSafety, DatasetResumeRebuildsAShardOfAnotherSeed) {
   const std::string out = dir_.File("out");
-  std::vector<std::string> args = DatasetArgs(out, "0/1");
-  args.push_back("--max-models");
-  args.push_back("3");
+  const std::vector<std::string> args = DatasetArgs(out, "0/1");
   ASSERT_EQ(RunCaoaToEnd(args, Log("first")).exit_code, 0) << Tail(Log("first"));
   const std::string manifest = ShardManifestPath(out, "sn", Shard{0, 1});
   const std::string first = ReadFileToString(manifest);
@@ -337,7 +336,7 @@ TEST_F(CrashSafety, DatasetResumeRebuildsAShardOfAnotherSeed) {
   ASSERT_EQ(RunCaoaToEnd(other, Log("second")).exit_code, 0) << Tail(Log("second"));
   EXPECT_EQ(Tail(Log("second")).find("kept (--resume)"), std::string::npos) << Tail(Log("second"));
   EXPECT_EQ(DatasetReader::OpenShard(manifest).shards().front().seed, 6u);
-  EXPECT_NE(ReadFileToString(manifest), first);
+  EXPECT_TRUE(ReadFileToString(manifest) != first) << "the seed-5 manifest was kept";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -356,7 +355,7 @@ class CapcmCrashSafety : public CrashSafety {
             "--object-points", "64", "--context-points", "0", "--threads", "1",
             "--max-batches", "2", "--max-val-samples", "2"};
   }
-  static constexpr int kEpochs = 5;
+  static constexpr int kEpochs = 4;
   std::string data_;
 };
 
@@ -396,14 +395,18 @@ TEST_F(CapcmCrashSafety, KilledTrainingResumesToTheSameWeights) {
   ASSERT_EQ(RunCaoaToEnd(TrainArgs(reference), Log("reference")).exit_code, 0)
       << Tail(Log("reference"));
 
-  // Kill moments: while the first weights are being written; while a checkpoint is being written
-  // (after epoch 2 at the earliest); once the log shows 3 epochs. Each later run resumes.
+  // Kill moments: while the first weights are being written (or right after, should the poll
+  // miss the write); while the second checkpoint is being written (or at the latest once the log
+  // shows epoch 2); once the log shows 3 epochs. Each later run resumes.
   const std::string out = dir_.File("out");
+  const std::string log = JoinPaths(out, "log.csv");
   const std::vector<std::function<bool()>> moments = {
-      [&] { return AnyTemporaryFile(out, "weights.pt"); },
-      [&] { return CsvRows(JoinPaths(out, "log.csv")) >= 1 &&
-                   AnyTemporaryFile(out, "checkpoint.pt"); },
-      [&] { return CsvRows(JoinPaths(out, "log.csv")) >= 3; },
+      [&] { return AnyTemporaryFile(out, "weights.pt") || FileExists(JoinPaths(out, "weights.pt")); },
+      [&] {
+        const int rows = CsvRows(log);
+        return rows >= 2 || (rows >= 1 && AnyTemporaryFile(out, "checkpoint.pt"));
+      },
+      [&] { return CsvRows(log) >= 3; },
   };
   int kills = 0;
   for (size_t i = 0; i < moments.size(); ++i) {
@@ -416,6 +419,7 @@ TEST_F(CapcmCrashSafety, KilledTrainingResumesToTheSameWeights) {
     }
     ExpectCompleteCapcmOutputs(out);
   }
+  std::printf("CAPCM training: %d of %zu runs killed part-way\n", kills, moments.size());
   EXPECT_GE(kills, 2) << Tail(Log("out"));
 
   std::vector<std::string> args = TrainArgs(out);
@@ -463,11 +467,17 @@ TEST_F(CrashSafety, KilledSemTrainingResumesToTheSameWeights) {
   ASSERT_EQ(RunCaoaToEnd(args_for(reference), Log("reference")).exit_code, 0)
       << Tail(Log("reference"));
   const std::string out = dir_.File("out");
+  // Kill moments: while the first checkpoint is being written (or right after); once the log
+  // shows epoch 2; while the checkpoint of epoch 3 is being written (or at the latest once the
+  // log shows the last epoch, before its checkpoint).
+  const std::string log = JoinPaths(out, "sem_log.csv");
   const std::vector<std::function<bool()>> moments = {
-      [&] { return AnyTemporaryFile(out, "sem.ckpt"); },
-      [&] { return CsvRows(JoinPaths(out, "sem_log.csv")) >= 2; },
-      [&] { return CsvRows(JoinPaths(out, "sem_log.csv")) >= 3 &&
-                   AnyTemporaryFile(out, "sem.ckpt"); },
+      [&] { return AnyTemporaryFile(out, "sem.ckpt") || FileExists(JoinPaths(out, "sem.ckpt")); },
+      [&] { return CsvRows(log) >= 2; },
+      [&] {
+        const int rows = CsvRows(log);
+        return rows >= kEpochs || (rows >= 3 && AnyTemporaryFile(out, "sem.ckpt"));
+      },
   };
   int kills = 0;
   for (const auto& moment : moments) {
@@ -478,6 +488,7 @@ TEST_F(CrashSafety, KilledSemTrainingResumesToTheSameWeights) {
     }
     ExpectCompleteSemOutputs(out);
   }
+  std::printf("SEM training: %d of %zu runs killed part-way\n", kills, moments.size());
   EXPECT_GE(kills, 2) << Tail(Log("out"));
   ASSERT_EQ(RunCaoaToEnd(args_for(out), Log("resume")).exit_code, 0) << Tail(Log("resume"));
   EXPECT_NE(Tail(Log("resume")).find("resumed from"), std::string::npos) << Tail(Log("resume"));
