@@ -5,6 +5,7 @@
 // src/caoa/sim/malformed_cad_library_test.cc (it needs caoa_sim); see docs/reliability.md.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <functional>
 #include <set>
 #include <string>
@@ -149,6 +150,36 @@ TEST(MalformedCorpus, ObjLineOverTheLimit) {
   WriteTestFile(dir.File("long.obj"), text + "\n");
   ExpectInputError([](const std::string& p) { ReadObj(p); }, dir.File("long.obj"),
                    dir.File("long.obj"));
+}
+
+// Real ScanNet and S2C-Completion files (../shared/data/real) cut short at 8 places each.
+TEST(MalformedCorpus, TruncatedRealFiles) {
+  CAOA_REQUIRE_REAL_DATA();
+  const std::string scene = RealDataDir() + "/scannet/scene0000_00/scene0000_00";
+  const std::vector<std::pair<std::string, ReadFunction>> files = {
+      {scene + "_vh_clean_2.ply", [](const std::string& p) { ReadPlyMesh(p); }},
+      {scene + "_vh_clean_2.labels.ply", [](const std::string& p) { ReadPlyPointCloud(p); }},
+      {scene + "_vh_clean_2.0.010000.segs.json", [](const std::string& p) { ReadSegmentation(p); }},
+      {scene + ".aggregation.json", [](const std::string& p) { ReadAggregation(p); }},
+      {RealDataDir() + "/s2c_completion/per_scene/s2c_v2_completion_scene0000_00.json",
+       [](const std::string& p) { ReadS2cScene(p); }},
+  };
+  ScopedTempDir dir;
+  size_t tried = 0;
+  for (const auto& [file, read] : files) {
+    if (!FileExists(file)) continue;
+    const std::string bytes = ReadFileToString(file);
+    EXPECT_NO_THROW(read(file)) << file;
+    for (int k = 0; k < 8; ++k) {
+      // Cuts spread over the file, the first inside the header (or first JSON object).
+      const size_t keep = k == 0 ? 40 : bytes.size() * k / 8 + 3;
+      const std::string cut = dir.File(StrCat("cut_", tried, "_", Basename(file)));
+      WriteTestFile(cut, bytes.substr(0, std::min(keep, bytes.size() - 1)));
+      ExpectInputError(read, cut, cut);
+      ++tried;
+    }
+  }
+  EXPECT_GE(tried, 8u);
 }
 
 // The documented limits refuse inputs before allocating (small limits stand in for the real
