@@ -197,6 +197,9 @@ void WriteSimulatedScene(const std::string& out_dir, const SimulatedScene& scene
   CreateDirectories(dir);
   CreateDirectories(JoinPaths(out_dir, "s2c_completion/per_scene"));
   const ScanNetPaths paths = ScanNetPaths::ForScene(dir, scene.scene_id);
+  // A marker of an earlier run must not vouch for the files about to be replaced: a kill before
+  // the new marker leaves the scene incomplete, so that --resume regenerates it.
+  std::remove(S2cPath(out_dir, scene.scene_id).c_str());
   PlyWriteOptions ply;
   ply.comment = "caoa simulated scan";
   WritePlyMesh(paths.mesh, scene.scan.mesh, {}, ply);

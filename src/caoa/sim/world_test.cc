@@ -1,6 +1,12 @@
 #include "caoa/sim/world.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <utility>
 
 #include "caoa/eval/scan2cad_benchmark.h"
 #include "caoa/io/ply.h"
@@ -93,6 +99,90 @@ TEST(World, ResumeKeepsFinishedScenes) {
   GenerateWorld(options);
   EXPECT_EQ(ReadFileToString(ply), "marker");
   EXPECT_TRUE(FileExists(dir.File("scans/scene9001_00/scene9001_00_vh_clean_2.ply")));
+}
+
+// A run without --resume that rewrites a finished scene with other options and is killed
+// part-way: the old scene's marker (its S2C-Completion file, written last) must not vouch for the
+// new files, or --resume would keep a scene mixed from two runs. The worlds are generated in
+// child processes (the parent is killed nothing and forks before any generation of its own).
+TEST(World, KilledRewriteIsNotKeptByResume) {
+  ScopedTempDir dir, fresh;
+  auto options_with_seed = [](const std::string& out, int seed) {
+    WorldOptions options = TinyWorld(out);
+    options.num_scenes = 1;
+    options.seed = seed;
+    options.write_library = false;
+    return options;
+  };
+  auto run_in_child = [](const WorldOptions& options) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      try {
+        GenerateWorld(options);
+      } catch (...) {
+        _exit(1);
+      }
+      _exit(0);
+    }
+    return pid;
+  };
+  const std::string scene = "scene9000_00";
+  const std::string mesh = dir.File("scans/" + scene + "/" + scene + "_vh_clean_2.ply");
+  const std::string marker = dir.File("s2c_completion/per_scene/s2c_v2_completion_" + scene +
+                                      ".json");
+  int status = 0;
+  const pid_t first = run_in_child(options_with_seed(dir.path(), 11));
+  ASSERT_EQ(waitpid(first, &status, 0), first);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  ASSERT_TRUE(FileExists(marker));
+  struct stat before;
+  ASSERT_EQ(stat(mesh.c_str(), &before), 0);
+
+  // Rewrite with seed 12; kill as soon as the mesh is being replaced or has been.
+  const pid_t second = run_in_child(options_with_seed(dir.path(), 12));
+  bool killed = false;
+  for (int polls = 0; polls < 20'000'000; ++polls) {
+    if (waitpid(second, &status, WNOHANG) == second) break;
+    struct stat now;
+    const bool replaced =
+        stat(mesh.c_str(), &now) == 0 && (now.st_mtim.tv_sec != before.st_mtim.tv_sec ||
+                                          now.st_mtim.tv_nsec != before.st_mtim.tv_nsec);
+    bool temporary = false;
+    for (const std::string& path : ListFiles(Dirname(mesh))) {
+      temporary = temporary || path.find(".ply.tmp.") != std::string::npos;
+    }
+    if (replaced || temporary) {
+      kill(second, SIGKILL);
+      waitpid(second, &status, 0);
+      killed = WIFSIGNALED(status);
+      break;
+    }
+    usleep(200);
+  }
+  EXPECT_TRUE(killed) << "the rewrite ended before it was killed";
+  // Either no marker, or one written after the mesh it describes.
+  struct stat mesh_now, marker_now;
+  if (stat(marker.c_str(), &marker_now) == 0 && stat(mesh.c_str(), &mesh_now) == 0) {
+    EXPECT_FALSE(std::make_pair(marker_now.st_mtim.tv_sec, marker_now.st_mtim.tv_nsec) <
+                 std::make_pair(mesh_now.st_mtim.tv_sec, mesh_now.st_mtim.tv_nsec))
+        << "the seed-11 marker vouches for a seed-12 mesh";
+  }
+  // --resume finishes the seed-12 scene: the same bytes as a fresh seed-12 world.
+  WorldOptions resume = options_with_seed(dir.path(), 12);
+  resume.resume = true;
+  const pid_t resumed = run_in_child(resume);
+  ASSERT_EQ(waitpid(resumed, &status, 0), resumed);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const pid_t reference = run_in_child(options_with_seed(fresh.path(), 12));
+  ASSERT_EQ(waitpid(reference, &status, 0), reference);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  for (const std::string suffix : {"_vh_clean_2.ply", ".aggregation.json",
+                                    "_vh_clean_2.0.010000.segs.json", ".txt"}) {
+    const std::string path = "scans/" + scene + "/" + scene + suffix;
+    EXPECT_TRUE(ReadFileToString(dir.File(path)) == ReadFileToString(fresh.File(path))) << path;
+  }
+  const std::string s2c = "s2c_completion/per_scene/s2c_v2_completion_" + scene + ".json";
+  EXPECT_TRUE(ReadFileToString(dir.File(s2c)) == ReadFileToString(fresh.File(s2c)));
 }
 
 TEST(World, NamedWorldsAndBadOptions) {
