@@ -1,5 +1,7 @@
 #include "caoa/pipeline/outputs.h"
 
+#include <cstdio>
+
 #include "caoa/io/categories.h"
 #include "caoa/io/json.h"
 #include "caoa/io/ply.h"
@@ -126,6 +128,9 @@ SceneOutputPaths WriteSceneAlignment(const std::string& out_dir, const SceneAlig
   CreateDirectories(scan_dir);
   CreateDirectories(JoinPaths(out_dir, "predictions"));
   SceneOutputPaths paths;
+  // An alignment.json of an earlier run must not mark this scan complete while its other files
+  // are being replaced: a kill before the new one is written leaves the scan to --resume.
+  std::remove(JoinPaths(scan_dir, "alignment.json").c_str());
 
   std::vector<PredictionRow> rows;
   for (const ObjectAlignment& object : alignment.objects) {

@@ -291,6 +291,34 @@ TEST(ReadScanInputTest, RefusesScansOverTheVertexLimit) {
   EXPECT_THROW(job.Check(), InputError);
 }
 
+// A scan's alignment.json marks it complete for --resume; rewriting the scan's outputs first
+// removes the old one, so that an interruption (here: the render cannot be written) leaves the scan
+// incomplete instead of vouched for by the previous run.
+TEST(SceneOutputsTest, AnInterruptedRewriteLeavesNoAlignmentJson) {
+  ScopedTempDir dir;
+  CadLibraryOptions library_options;
+  library_options.models_per_large_category = 1;
+  library_options.models_per_small_category = 1;
+  WriteCadLibrary(dir.File("library"), GenerateCadLibrary(library_options));
+  CadPool library(dir.File("library"));
+  TriangleMesh scan;
+  scan.vertices = {Vector3f(0, 0, 0), Vector3f(1, 0, 0), Vector3f(0, 1, 0)};
+  scan.faces = {Vector3i(0, 1, 2)};
+  SceneAlignment alignment;
+  alignment.scan_id = "scene0001_00";
+  SceneOutputOptions options;
+  options.render_width = 64;
+  const SceneOutputPaths paths =
+      WriteSceneAlignment(dir.File("out"), alignment, scan, library, "caoa", options);
+  ASSERT_TRUE(FileExists(paths.json));
+  ASSERT_TRUE(FileExists(paths.render));
+  std::filesystem::remove(paths.render);
+  CreateDirectories(paths.render);  // The render's final name is taken: its rename fails.
+  EXPECT_THROW(WriteSceneAlignment(dir.File("out"), alignment, scan, library, "caoa", options),
+               Error);
+  EXPECT_FALSE(FileExists(paths.json));
+}
+
 TEST(ScanObjectsTest, LabelsAndClassIdsMapToCadSynsets) {
   EXPECT_EQ(SynsetsForLabel("Office Chair"), std::vector<std::string>{"03001627"});
   EXPECT_TRUE(SynsetsForLabel("pillow").empty());
