@@ -1,8 +1,10 @@
 #include "caoa/align/torch_ops.h"
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <sstream>
 
@@ -227,8 +229,16 @@ std::vector<EpochRecord> RunTrainingLoop(const TrainLoopOptions& options,
                   write_files ? JoinPaths(options.output_dir, name + "_curve.png") : "",
                   name + " learning curve");
   int first_epoch = 0;
+  if (write_files && !options.resume && FileExists(checkpoint)) {
+    // Starting over: the old checkpoint must go before the new log is written, or a run killed in
+    // its first epoch would leave the old run's checkpoint to be resumed with the new run's log.
+    CAOA_CHECK_INPUT(std::remove(checkpoint.c_str()) == 0, checkpoint,
+                     "cannot remove the old checkpoint: " << std::strerror(errno));
+  }
   if (write_files && options.resume && FileExists(checkpoint)) {
-    ReadCheckpointConfig(checkpoint, network_kind);  // Kind check.
+    CAOA_CHECK_INPUT(ReadCheckpointConfig(checkpoint, network_kind) == config, checkpoint,
+                     "checkpoint of a " << network_kind << " network with other options; use "
+                     "another output folder or --no-resume");
     first_epoch = LoadCheckpoint(checkpoint, module, &optimizer);
     log.LoadExisting(first_epoch);
     LOG(INFO) << name << ": resumed from " << checkpoint << " after epoch " << first_epoch;

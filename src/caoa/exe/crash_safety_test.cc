@@ -501,5 +501,34 @@ TEST_F(CrashSafety, KilledSemTrainingResumesToTheSameWeights) {
             ReadFileToString(JoinPaths(reference, "sem_embeddings.bin")));
 }
 
+// `--no-resume` over a finished run (seed 4), killed in its first epoch once its new log is
+// written: the next (resuming) run must not continue the old seed-4 checkpoint under the new log;
+// it trains the seed-3 run from the start, as an uninterrupted run does.
+TEST_F(CrashSafety, KilledRestartDoesNotResumeTheOldRun) {
+  auto args_for = [&](const std::string& out, const std::string& seed) {
+    return std::vector<std::string>{"train", "sem", "--library", Library(), "--out", out,
+                                    "--epochs", "2", "--batch-size", "4", "--cad-points", "128",
+                                    "--threads", "1", "--seed", seed};
+  };
+  const std::string reference = dir_.File("reference");
+  ASSERT_EQ(RunCaoaToEnd(args_for(reference, "3"), Log("reference")).exit_code, 0)
+      << Tail(Log("reference"));
+  const std::string out = dir_.File("out");
+  ASSERT_EQ(RunCaoaToEnd(args_for(out, "4"), Log("old")).exit_code, 0) << Tail(Log("old"));
+  std::vector<std::string> restart = args_for(out, "3");
+  restart.push_back("--no-resume");
+  const std::string log = JoinPaths(out, "sem_log.csv");
+  const Outcome killed = RunCaoaKilledWhen(restart, Log("restart"), [&] {
+    return FileExists(log) && CsvRows(log) == 1;  // The new run's first row (the old had 2).
+  });
+  EXPECT_TRUE(killed.killed) << Tail(Log("restart"));
+  ExpectCompleteSemOutputs(out);
+  ASSERT_EQ(RunCaoaToEnd(args_for(out, "3"), Log("resume")).exit_code, 0) << Tail(Log("resume"));
+  EXPECT_EQ(CsvRowsWithoutSeconds(log), CsvRowsWithoutSeconds(JoinPaths(reference, "sem_log.csv")));
+  EXPECT_TRUE(ReadFileToString(JoinPaths(out, "sem_embeddings.bin")) ==
+              ReadFileToString(JoinPaths(reference, "sem_embeddings.bin")))
+      << "the final weights are not those of an uninterrupted seed-3 run";
+}
+
 }  // namespace
 }  // namespace caoa
