@@ -6,3 +6,6 @@ caoa_add_library(caoa_pipeline
           pose_refinement.cc box_eval.cc
   DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_sim caoa_io)
 caoa_add_test(caoa_pipeline_test SOURCES pipeline_test.cc DEPS caoa_pipeline TIMEOUT 600)
+# Malformed weight files and checkpoints for every network loader (docs/reliability.md).
+caoa_add_test(caoa_malformed_weights_test SOURCES malformed_weights_test.cc
+  DEPS caoa_align caoa_capcm caoa_segment TIMEOUT 300)

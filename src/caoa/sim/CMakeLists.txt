@@ -13,5 +13,6 @@ caoa_add_library(caoa_sim
   SOURCES cad_library.cc cad_shapes.cc room.cc world.cc ${CAOA_SIM_SCANNER_SOURCES}
   DEPS caoa_io Open3D::Open3D)
 caoa_add_test(caoa_sim_test
-  SOURCES cad_library_test.cc room_test.cc world_test.cc ${CAOA_SIM_SCANNER_TESTS}
+  SOURCES cad_library_test.cc room_test.cc world_test.cc malformed_cad_library_test.cc
+          ${CAOA_SIM_SCANNER_TESTS}
   DEPS caoa_sim caoa_eval TIMEOUT 900)
