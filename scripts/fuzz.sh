@@ -9,7 +9,8 @@
 # Corpus:  fuzz/corpus/<target>/  (the committed seeds plus whatever the run adds; the grown
 #          files are git-ignored, see fuzz/corpus/.gitignore)
 # Crashes: fuzz/crashes/<target>/ (crash-*, leak-*, timeout-*, oom-* inputs)
-# Logs:    out/fuzz/<target>.log, with libFuzzer's final stats (executions, exec/s, time).
+# Logs:    out/fuzz/<target>.log, with libFuzzer's final stats (executions, exec/s, time), and
+#          one line per target appended to out/fuzz/summary.txt.
 # Installs clang-14 and libclang-rt-14-dev with apt-get when missing (nothing else changes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,8 +45,8 @@ TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL_TARGETS[@]}")
 
 mkdir -p out/fuzz
-summary=out/fuzz/summary.txt
-: > "$summary"
+summary=out/fuzz/summary.txt  # Appended to: one header line per run of this script.
+echo "# $(date -u +%Y-%m-%dT%H:%MZ) $(git rev-parse --short HEAD) ${SECONDS_PER_TARGET}s per target" >> "$summary"
 for target in "${TARGETS[@]}"; do
   binary="$BUILD_DIR/fuzz/${target}_fuzzer"
   [ -x "$binary" ] || { echo "[fuzz] unknown target '$target'" >&2; exit 2; }
@@ -68,10 +69,11 @@ for target in "${TARGETS[@]}"; do
   end=$(date +%s)
   execs=$(grep -m1 'stat::number_of_executed_units' "$log" | awk '{print $2}')
   rate=$(grep -m1 'stat::average_exec_per_sec' "$log" | awk '{print $2}')
+  rss=$(grep -m1 'stat::peak_rss_mb' "$log" | awk '{print $2}')
   files=$(find "$corpus" -type f | wc -l)
   bytes=$(du -sb "$corpus" | awk '{print $1}')
   findings=$(find "$crashes" -type f | wc -l)
-  line="$target: rc=$rc time=$((end - start))s executions=${execs:-?} exec/s=${rate:-?} corpus=${files} files (${bytes} bytes) findings=${findings}"
+  line="$target: rc=$rc time=$((end - start))s executions=${execs:-?} exec/s=${rate:-?} peak_rss=${rss:-?}MB corpus=${files} files (${bytes} bytes) findings=${findings}"
   echo "[fuzz] $line"
   echo "$line" >> "$summary"
 done
