@@ -121,7 +121,10 @@ SegmenterOptions OptionsFromJson(const Json& json, const std::string& path) {
 int64_t CellKey(const Vector3f& p, double cell) {
   const int64_t x = static_cast<int64_t>(std::floor(p.x() / cell));
   const int64_t y = static_cast<int64_t>(std::floor(p.y() / cell));
-  return (x << 32) ^ (y & 0xffffffff);
+  // Shifted as unsigned: a left shift of a negative signed value is undefined behaviour in C++17
+  // (UBSan: "left shift of negative value"); the bits are those g++ gave the signed shift.
+  return static_cast<int64_t>((static_cast<uint64_t>(x) << 32) ^
+                              (static_cast<uint64_t>(y) & 0xffffffffull));
 }
 
 // Merges a cluster B into a cluster A when B lies under A: B's top is lower than A's, and most
