@@ -5,6 +5,8 @@
 #include <sys/resource.h>
 #include <torch/torch.h>
 
+#include <cstdlib>
+
 #include "caoa/capcm/model.h"
 #include "caoa/capcm/model_internal.h"
 #include "caoa/capcm/network.h"
@@ -21,9 +23,11 @@ double PeakRssMb() {
   return usage.ru_maxrss / 1024.0;
 }
 
+// LibTorch threads: CAOA_BENCH_THREADS when set (e.g. 1 for single-object latency), else all cores.
 void SetUpTorch() {
   static const bool configured = [] {
-    ConfigureTorchThreads(0);
+    const char* threads = std::getenv("CAOA_BENCH_THREADS");
+    ConfigureTorchThreads(threads != nullptr ? std::atoi(threads) : 0);
     return true;
   }();
   (void)configured;

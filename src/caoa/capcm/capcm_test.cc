@@ -163,19 +163,26 @@ double SecondsPerCall(const std::function<void()>& call, int repeats) {
   return timer.ElapsedSeconds() / repeats;
 }
 
-TEST_F(CapcmTest, FastChamferIsMuchFasterThanCdist) {
+// The speed-up itself is measured by benchmarks/bench_capcm.cc (never a timed assert here): this
+// test checks that the fast kernel and the cdist reference agree at the benchmark's size, in
+// value and gradient, and prints the ratio it saw.
+TEST_F(CapcmTest, FastChamferAgreesWithCdistAtBenchmarkSize) {
   torch::manual_seed(7);
   const torch::Tensor a = torch::rand({1, 2048, 3}).requires_grad_(true);
   const torch::Tensor b = torch::rand({1, 2048, 3}).requires_grad_(true);
-  const double fast = SecondsPerCall([&] { ChamferL1Loss(a, b).backward(); }, 10);
-  const double cdist = SecondsPerCall([&] { CdistChamferL1Loss(a, b).backward(); }, 3);
-  const double ratio = cdist / fast;
+  const torch::Tensor fast_loss = ChamferL1Loss(a, b);
+  const auto fast_grads = torch::autograd::grad({fast_loss}, {a, b});
+  const torch::Tensor cdist_loss = CdistChamferL1Loss(a, b);
+  const auto cdist_grads = torch::autograd::grad({cdist_loss}, {a, b});
+  EXPECT_NEAR(fast_loss.item<double>(), cdist_loss.item<double>(), 1e-5);
+  EXPECT_TRUE(torch::allclose(fast_grads[0], cdist_grads[0], 1e-4, 1e-6));
+  EXPECT_TRUE(torch::allclose(fast_grads[1], cdist_grads[1], 1e-4, 1e-6));
+  const double fast = SecondsPerCall([&] { ChamferL1Loss(a, b).backward(); }, 5);
+  const double cdist = SecondsPerCall([&] { CdistChamferL1Loss(a, b).backward(); }, 2);
   std::printf(
       "CD-L1 forward+backward, 2048 x 2048, %d threads: fast %.3f ms, cdist %.3f ms, "
-      "speed-up %.1fx\n",
-      torch::get_num_threads(), 1e3 * fast, 1e3 * cdist, ratio);
-  // 10x or more on an idle machine; the margin absorbs the load of a shared build host.
-  EXPECT_GT(ratio, 5.0);
+      "speed-up %.1fx (informative; see caoa_bench_capcm)\n",
+      torch::get_num_threads(), 1e3 * fast, 1e3 * cdist, cdist / fast);
 }
 
 TEST_F(CapcmTest, BoundariesRejectWrongShapesTypesAndDevices) {
@@ -389,6 +396,26 @@ TEST_F(CapcmTest, SeveralDatasetsAreMixedInOneTraining) {
   } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("missing_set"), std::string::npos) << error.what();
   }
+}
+
+TEST_F(CapcmTest, ComparisonPictureHasOneColumnPerModelAndOneRowPerSample) {
+  ScopedTempDir data;
+  WriteSyntheticDataset(data.path(), 2, 5);
+  const DatasetReader reader = DatasetReader::Open(data.path(), "tiny");
+  const CapcmModel with_context = CapcmModel::Create(CapcmNetworkOptions::Tiny(true), 1);
+  const CapcmModel without_context = CapcmModel::Create(CapcmNetworkOptions::Tiny(false), 1);
+  CompletionComparisonOptions options;
+  options.num_samples = 3;
+  const Image one = CompareCompletions({{"ctxt", &with_context}}, reader, options);
+  const Image two =
+      CompareCompletions({{"ctxt", &with_context}, {"normal", &without_context}}, reader, options);
+  EXPECT_GT(two.width(), 1.8 * one.width());
+  EXPECT_EQ(two.height(), one.height());
+  options.num_samples = 1;
+  EXPECT_LT(CompareCompletions({{"ctxt", &with_context}}, reader, options).height(), one.height());
+  EXPECT_THROW(CompareCompletions({}, reader, options), InputError);
+  options.split = "validation";
+  EXPECT_THROW(CompareCompletions({{"ctxt", &with_context}}, reader, options), InputError);
 }
 
 TEST_F(CapcmTest, TinyModelTrainsResumesAndIsReproducible) {

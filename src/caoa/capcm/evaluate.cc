@@ -1,6 +1,7 @@
 #include "caoa/capcm/evaluate.h"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "caoa/geometry/chamfer.h"
 #include "caoa/render/montage.h"
@@ -81,6 +82,55 @@ CompletionEvalResult EvaluateCompletion(const CapcmModel& model, const DatasetRe
     WritePng(options.picture_path, Compose(panels, captions, montage));
   }
   return result;
+}
+
+namespace {
+std::string OneDecimal(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.1f", value);
+  return text;
+}
+}  // namespace
+
+void CompletionComparisonOptions::Check() const {
+  CAOA_CHECK_INPUT(num_samples >= 1, "--samples", "must be >= 1, got " << num_samples);
+}
+
+Image CompareCompletions(const std::vector<LabelledCapcmModel>& models, const DatasetReader& reader,
+                         const CompletionComparisonOptions& options) {
+  options.Check();
+  CAOA_CHECK_INPUT(!models.empty(), "--weights", "no model to compare");
+  for (const LabelledCapcmModel& entry : models) {
+    CAOA_CHECK(entry.model != nullptr) << "CompareCompletions: model '" << entry.label << "' is null";
+  }
+  const std::vector<size_t> split = reader.IndicesOfSplit(options.split);
+  CAOA_CHECK_INPUT(!split.empty(), "--split", "no samples in split '" << options.split << "'");
+  // Evenly spread picks: i * (n - 1) / (k - 1), without repeats when the split is small.
+  std::vector<size_t> picks;
+  const size_t count = std::min<size_t>(options.num_samples, split.size());
+  for (size_t i = 0; i < count; ++i) {
+    picks.push_back(split[count == 1 ? 0 : i * (split.size() - 1) / (count - 1)]);
+  }
+  std::vector<Image> panels;
+  std::vector<std::string> captions;
+  for (const size_t index : picks) {
+    const CompletionSample sample = reader.Read(index);
+    for (const LabelledCapcmModel& entry : models) {
+      const Points completion = entry.model->Complete(sample.object, sample.context);
+      const ChamferDistances distances = ComputeChamfer(completion, sample.target);
+      panels.push_back(RenderCompletion(sample, completion));
+      captions.push_back(StrCat(entry.label, ": ", sample.sample_id, " CD-L1 ",
+                                OneDecimal(distances.ReportedL1())));
+    }
+  }
+  MontageOptions montage;
+  montage.columns = static_cast<int>(models.size());
+  montage.caption_scale = 1;
+  montage.title = options.title.empty()
+                      ? "partial (black), context (grey), completion (red), truth (green)"
+                      : options.title;
+  montage.title_scale = 2;
+  return Compose(panels, captions, montage);
 }
 
 }  // namespace caoa

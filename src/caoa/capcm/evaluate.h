@@ -34,6 +34,22 @@ struct CompletionEvalResult {
 CompletionEvalResult EvaluateCompletion(const CapcmModel& model, const DatasetReader& reader,
                                         const CompletionEvalOptions& options = {});
 
+// Side-by-side completions of several models on the same samples: one row per sample, one column
+// per model (the panels of RenderCompletion, captioned with the model's label and CD-L1 x1000).
+struct CompletionComparisonOptions {
+  std::string split = "test";  // "" = every sample.
+  int num_samples = 4;         // Spread evenly over the split (the first, ..., the last).
+  std::string title;           // Above the grid ("" = a colour legend).
+  void Check() const;          // Throws InputError.
+};
+struct LabelledCapcmModel {
+  std::string label;
+  const CapcmModel* model = nullptr;
+};
+// Throws InputError when there is no model, a model is null or the split is empty.
+Image CompareCompletions(const std::vector<LabelledCapcmModel>& models, const DatasetReader& reader,
+                         const CompletionComparisonOptions& options = {});
+
 // One panel: partial object black, context grey, completion red, ground truth green.
 Image RenderCompletion(const CompletionSample& sample, const Points& completion, int width = 320,
                        int height = 320);

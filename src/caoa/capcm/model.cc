@@ -209,7 +209,9 @@ Points CapcmModel::Complete(const Points& object, const Points& context) const {
 std::vector<Points> CapcmModel::CompleteBatch(const std::vector<CompletionInput>& inputs) const {
   std::vector<Vector3f> centers;
   const torch::Tensor tensor = MakeInputTensor(options(), inputs, &centers);
-  torch::NoGradGuard no_grad;
+  // InferenceMode, stricter than NoGradGuard: no version counters or autograd metadata on the
+  // intermediate tensors (the outputs are copied into Points before the guard ends).
+  c10::InferenceMode inference;
   CapcmNet net = impl_->net;
   const bool was_training = net->is_training();
   net->eval();

@@ -92,9 +92,11 @@ CapcmNetImpl::Encoded CapcmNetImpl::Encode(const torch::Tensor& xyz, const torch
 torch::Tensor CapcmNetImpl::SeedHidden(const Encoded& encoded, const torch::Tensor& seeds) {
   torch::Tensor hidden = seed_position_(seeds) + seed_global_(encoded.global).unsqueeze(1);
   if (options_.decoder == CapcmDecoder::kSeedUpsample) {
-    // Each seed reads the feature of its nearest object centre.
+    // Each seed reads the feature of its nearest object centre. The bias-free projection is
+    // applied to the S centres before the gather (the same numbers as projecting the gathered
+    // rows, for half the work: S = 256 centres vs 512 seeds).
     const torch::Tensor nearest = NearestNeighbors(seeds, encoded.centers).indices;
-    hidden = hidden + seed_feature_(GatherRows(encoded.center_features, nearest));
+    hidden = hidden + GatherRows(seed_feature_(encoded.center_features), nearest);
   }
   return torch::relu(hidden);
 }

@@ -18,6 +18,7 @@
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
 #include "caoa/util/random.h"
+#include "caoa/util/string.h"
 #include "caoa/util/timer.h"
 
 namespace caoa {
@@ -98,16 +99,11 @@ class MixedBatches {
   size_t next_ = 0;
 };
 
+// "a,b" -> {"a", "b"}; empty names (",," or a trailing comma) are dropped.
 std::vector<std::string> DatasetNames(const std::string& names) {
   std::vector<std::string> result;
-  std::string current;
-  for (const char c : names + ",") {
-    if (c != ',') {
-      current += c;
-    } else if (!current.empty()) {
-      result.push_back(current);
-      current.clear();
-    }
+  for (const std::string& name : Split(names, ',')) {
+    if (!Trim(name).empty()) result.push_back(Trim(name));
   }
   return result;
 }

@@ -99,4 +99,37 @@ int RunEvalCompletion(int argc, char** argv) {
   return 0;
 }
 
+int RunCompareCompletion(int argc, char** argv) {
+  std::vector<std::string> weights, labels;
+  std::string data, name, out_png;
+  int threads = 0;
+  CompletionComparisonOptions options;
+  CLI::App app("Completions of several CAPCM models on the same samples, side by side",
+               "caoa compare-completion");
+  app.add_option("--weights", weights, "weights.pt of each model (repeat)")->required();
+  app.add_option("--label", labels, "caption of each model (repeat; default: the file name)");
+  app.add_option("--data", data, "dataset folder")->required();
+  app.add_option("--name", name, "dataset name")->required();
+  app.add_option("--split", options.split, "(test; '' = all)");
+  app.add_option("--samples", options.num_samples, "rows, spread over the split (4)");
+  app.add_option("--title", options.title, "title above the grid (a colour legend)");
+  app.add_option("--out", out_png, "PNG to write")->required();
+  app.add_option("--threads", threads, "LibTorch threads (0 = all cores)");
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  CAOA_CHECK_INPUT(labels.empty() || labels.size() == weights.size(), "--label",
+                   "give one --label per --weights (" << weights.size() << "), got "
+                                                      << labels.size());
+  ConfigureTorchThreads(threads);
+  std::vector<CapcmModel> models;
+  for (const std::string& path : weights) models.push_back(CapcmModel::Load(path));
+  std::vector<LabelledCapcmModel> labelled;
+  for (size_t i = 0; i < models.size(); ++i) {
+    labelled.push_back({labels.empty() ? Basename(weights[i]) : labels[i], &models[i]});
+  }
+  const DatasetReader reader = DatasetReader::Open(data, name);
+  WritePng(out_png, CompareCompletions(labelled, reader, options));
+  std::printf("wrote %s\n", out_png.c_str());
+  return 0;
+}
+
 }  // namespace caoa

@@ -8,5 +8,7 @@ namespace caoa {
 int RunTrainCapcm(int argc, char** argv);
 // caoa eval-completion --weights FILE --data DIR --name NAME [--split test --picture out.png]
 int RunEvalCompletion(int argc, char** argv);
+// caoa compare-completion: one PNG with the completions of several models side by side.
+int RunCompareCompletion(int argc, char** argv);
 
 }  // namespace caoa

@@ -43,6 +43,8 @@ const std::vector<Command>& AllCommands() {
        RunSegment},
       {"eval-completion", "CD-L1 / CD-L2 (x1000) of a CAPCM model on a completion dataset",
        RunEvalCompletion},
+      {"compare-completion", "PNG of several CAPCM models' completions side by side",
+       RunCompareCompletion},
       {"eval-boxes", "Box-level check of one annotated scan (e.g. the real scene0000_00)",
        RunEvalBoxes},
       {"export-weights", "Weights of a SEM / OCAM / retrieval checkpoint for a models folder",

@@ -131,8 +131,8 @@ struct SceneAligner::Impl {
     if (!files.ocam.empty()) {
       ocam.emplace(AlignmentNet::Load(files.ocam));
       CAOA_CHECK_INPUT(ocam->options().use_sem == options.use_sem, files.ocam,
-                       options.use_sem ? "this OCAM was trained without SEM"
-                                       : "this OCAM was trained with SEM");
+                       (options.use_sem ? "this OCAM was trained without SEM"
+                                        : "this OCAM was trained with SEM"));
       if (sem) {
         CAOA_CHECK_INPUT(ocam->options().sem_dim == sem->options().embedding_dim, files.ocam,
                          "SEM vector size differs from the SEM weights'");
