@@ -7,8 +7,8 @@
 #   JOBS=4 scripts/sanitize.sh          # on a machine with cores to spare
 #   scripts/sanitize.sh -R Crash        # extra arguments go to ctest (here: a subset)
 #
-# Environment: BUILD_DIR (build-asan), JOBS (1). LibTorch, Open3D-free PCL, OpenBLAS and OpenMP
-# are prebuilt and not instrumented; only caoa's code is checked.
+# Environment: BUILD_DIR (build-asan), JOBS (1). LibTorch, PCL, Open3D, OpenBLAS and libgomp are
+# prebuilt and not instrumented; only caoa's code is checked.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build-asan}
@@ -19,6 +19,8 @@ JOBS=${JOBS:-1}
 # test discovery that runs each test binary at build time.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=0:halt_on_error=1:detect_stack_use_after_return=0:strict_string_checks=1:check_initialization_order=1:detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+# One leak inside prebuilt LibTorch is suppressed; tests/sanitizers/lsan.supp says which and why.
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$(pwd)/tests/sanitizers/lsan.supp:print_suppressions=0}
 
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCAOA_SANITIZE=ON \
   -DCAOA_BUILD_BENCHMARKS=OFF
