@@ -60,7 +60,10 @@ RetrievalIndex ThousandModelIndex(int dimension) {
   for (int i = 0; i < 1000; ++i) {
     std::vector<float> e(dimension);
     double norm = 0;
-    for (float& v : e) norm += (v = static_cast<float>(rng.Normal())) * v;
+    for (float& v : e) {
+      v = static_cast<float>(rng.Normal());
+      norm += v * v;
+    }
     for (float& v : e) v /= static_cast<float>(std::sqrt(norm));
     index.Add("model" + std::to_string(i), i % 2 ? "chair" : "table", e);
   }
