@@ -465,6 +465,13 @@ TEST_F(CapcmTest, TinyModelTrainsResumesAndIsReproducible) {
   const CapcmModel a = CapcmModel::Load(out.File("straight/weights.pt"));
   const CapcmModel b = CapcmModel::Load(out.File("other/weights.pt"));
   EXPECT_FALSE(torch::equal(a.impl().net->parameters()[0], b.impl().net->parameters()[0]));
+  // Resuming a finished run rewrites weights.pt from its checkpoint (a kill between the two writes
+  // of the last epoch, or a new run's weights over an old checkpoint).
+  CapcmModel::Create(TinyNetwork(), 99).Save(out.File("again/weights.pt"));
+  CapcmTrainOptions finished = TinyTraining(data.path(), out.File("again"));
+  finished.resume = true;
+  EXPECT_EQ(TrainCapcm(finished).first_epoch_run, 3);
+  ExpectSameParameters(out.File("straight/weights.pt"), out.File("again/weights.pt"));
   // A checkpoint with other network options is refused.
   CapcmTrainOptions mismatch = second;
   mismatch.network.decoder_hidden = 16;

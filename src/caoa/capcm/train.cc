@@ -2,7 +2,10 @@
 
 #include <sys/resource.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -355,6 +358,14 @@ CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
     last_epoch = LoadCheckpoint(result.checkpoint_path, options, net, &optimizer, &result.history);
     LOG(INFO) << "resuming CAPCM training after epoch " << last_epoch << " from "
               << result.checkpoint_path;
+    // A run killed between the two writes of its last epoch has a checkpoint one epoch behind its
+    // weights, or a fresh run's weights over an old checkpoint: the checkpoint is the truth.
+    if (last_epoch >= options.epochs) model.Save(result.weights_path);
+  } else if (FileExists(result.checkpoint_path)) {
+    // A new run over an old one: the old checkpoint must not be resumed after a kill of this run
+    // (its weights.pt would be this run's and its history the old run's).
+    CAOA_CHECK_INPUT(std::remove(result.checkpoint_path.c_str()) == 0, result.checkpoint_path,
+                     "cannot remove the old checkpoint: " << std::strerror(errno));
   }
   result.first_epoch_run = last_epoch + 1;
 
