@@ -1,6 +1,7 @@
 #include "caoa/nn/runtime.h"
 
 #include <link.h>
+#include <malloc.h>
 #include <torch/torch.h>
 
 #include <chrono>
@@ -10,7 +11,24 @@
 
 namespace caoa {
 
+namespace {
+// glibc serves allocations above M_MMAP_THRESHOLD (128 KiB at first, raised dynamically only
+// after a large block is freed) with a fresh mmap and returns them with munmap, so every
+// intermediate tensor of a few MB costs page faults on each forward pass. Keeping such blocks in
+// the heap made one CAPCM inference 5x faster (40 -> 7.3 ms, caoa_bench_capcm, one thread); the
+// trim threshold keeps up to 256 MiB of freed memory for reuse instead of returning it at once.
+void KeepTensorBlocksInTheHeap() {
+  static const bool configured = [] {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    return true;
+  }();
+  (void)configured;
+}
+}  // namespace
+
 void ConfigureTorchThreads(int num_threads) {
+  KeepTensorBlocksInTheHeap();
   if (num_threads <= 0) num_threads = static_cast<int>(std::thread::hardware_concurrency());
   torch::set_num_threads(std::max(1, num_threads));
 }

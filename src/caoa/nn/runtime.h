@@ -15,7 +15,9 @@ struct TorchRuntimeInfo {
   double matmul_gflops = 0.0;  // Measured on a 1024^3 float product (only with measure = true).
 };
 
-// Sets LibTorch's intra-op threads (0 = all cores). LibTorch starts with one thread here.
+// Sets LibTorch's intra-op threads (0 = all cores; LibTorch starts with one thread here) and, once
+// per process, glibc's mmap / trim thresholds so that tensor-sized blocks are reused, not mapped
+// anew for every operation (runtime.cc says why).
 void ConfigureTorchThreads(int num_threads = 0);
 TorchRuntimeInfo ProbeTorchRuntime(bool measure);
 
