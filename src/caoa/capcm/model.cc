@@ -1,5 +1,6 @@
 #include "caoa/capcm/model.h"
 
+#include <algorithm>
 #include <sstream>
 
 #include "caoa/capcm/model_internal.h"
@@ -207,6 +208,21 @@ Points CapcmModel::Complete(const Points& object, const Points& context) const {
 }
 
 std::vector<Points> CapcmModel::CompleteBatch(const std::vector<CompletionInput>& inputs) const {
+  // Network calls of at most kMaxInferenceBatch objects: the per-object cost is flat up to 8
+  // objects and grows beyond (batch 32 is 3x slower per object on the 2-core reference machine:
+  // the upsampling stage's tensors outgrow the caches and the allocator's retained blocks).
+  constexpr size_t kMaxInferenceBatch = 8;
+  if (inputs.size() > kMaxInferenceBatch) {
+    std::vector<Points> result;
+    result.reserve(inputs.size());
+    for (size_t start = 0; start < inputs.size(); start += kMaxInferenceBatch) {
+      const std::vector<CompletionInput> chunk(
+          inputs.begin() + start,
+          inputs.begin() + std::min(inputs.size(), start + kMaxInferenceBatch));
+      for (Points& points : CompleteBatch(chunk)) result.push_back(std::move(points));
+    }
+    return result;
+  }
   std::vector<Vector3f> centers;
   const torch::Tensor tensor = MakeInputTensor(options(), inputs, &centers);
   // InferenceMode, stricter than NoGradGuard: no version counters or autograd metadata on the

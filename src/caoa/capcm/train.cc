@@ -348,13 +348,21 @@ CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
   result.checkpoint_path = JoinPaths(options.out_dir, "checkpoint.pt");
   result.weights_path = JoinPaths(options.out_dir, "weights.pt");
   CapcmModel model = CapcmModel::Create(options.network, options.seed);
+  const bool resuming = options.resume && FileExists(result.checkpoint_path);
+  if (!options.init_weights.empty() && !resuming) {
+    model = CapcmModel::Load(options.init_weights);
+    CAOA_CHECK_INPUT(SameNetworkOptions(model.options(), options.network), options.init_weights,
+                     "weights were written with other network options (--decoder, "
+                     "--object-points, --context-points) than this run's");
+    LOG(INFO) << "initialised CAPCM from " << options.init_weights;
+  }
   CapcmNet net = model.impl().net;
   torch::optim::AdamW optimizer(
       net->parameters(),
       torch::optim::AdamWOptions(options.learning_rate).weight_decay(options.weight_decay));
 
   int last_epoch = 0;
-  if (options.resume && FileExists(result.checkpoint_path)) {
+  if (resuming) {
     last_epoch = LoadCheckpoint(result.checkpoint_path, options, net, &optimizer, &result.history);
     LOG(INFO) << "resuming CAPCM training after epoch " << last_epoch << " from "
               << result.checkpoint_path;

@@ -47,11 +47,15 @@ struct CapcmTrainOptions {
   double min_learning_rate = 5e-6;  // Floor of both schedules.
   uint64_t seed = 1;                // Initial weights and the loader's order / resampling.
   bool resume = false;              // Continue from out_dir/checkpoint.pt when present.
-  int threads = 0;                  // LibTorch intra-op threads (0 = all cores).
-  int max_batches_per_epoch = 0;    // 0 = the whole split (smaller for smoke runs).
-  int max_val_samples = 0;          // 0 = the whole validation split.
-  double log_interval_s = 10.0;     // Progress lines when not on a terminal.
-  void Check() const;               // Throws InputError.
+  // Start a new run from these CAPCM weights (weights.pt of another run) instead of a random
+  // initialisation: fine-tuning, e.g. on S2C-Completion after a run on SN-Indoor + S2C-C. The
+  // network options must equal `network`. Ignored when a checkpoint is resumed.
+  std::string init_weights;
+  int threads = 0;                // LibTorch intra-op threads (0 = all cores).
+  int max_batches_per_epoch = 0;  // 0 = the whole split (smaller for smoke runs).
+  int max_val_samples = 0;        // 0 = the whole validation split.
+  double log_interval_s = 10.0;   // Progress lines when not on a terminal.
+  void Check() const;             // Throws InputError.
 };
 
 struct CapcmEpochRecord {

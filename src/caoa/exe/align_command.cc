@@ -51,7 +51,8 @@ std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(const std::st
     for (size_t k = 0; k < instances.size(); ++k) {
       const SegmentedInstance& instance = instances[k];
       if (instance.synset.empty()) {
-        objects.skipped.push_back({static_cast<int>(k), "segmenter", "classified as no CAD object"});
+        objects.skipped.push_back(
+            {static_cast<int>(k), "segmenter", "classified as no CAD object"});
         continue;
       }
       ScanObject object;
@@ -113,6 +114,13 @@ int RunAlign(int argc, char** argv) {
   app.add_flag("--no-context", no_context, "CAPCM without context points (ablation)");
   app.add_flag("--no-sem", no_sem, "OCAM without the symmetry vector (ablation)");
   app.add_flag("--no-refine", no_refine, "OCAM's pose without the upright heading refinement");
+  app.add_option("--fit-candidates", job.aligner.fit_candidates,
+                 "pose each object with its N most similar models and keep the best fit (3; 1 = "
+                 "the most similar only)");
+  bool no_count_assignment = false;
+  app.add_flag("--no-count-assignment", no_count_assignment,
+               "with --cad-appearances: every object takes its own best model, even beyond the "
+               "scan's count of it");
   app.add_option("--context-radius", job.aligner.context_radius_m, "R_ctxt in metres (1.0)");
   app.add_option("--min-points", job.aligner.min_object_points, "skip smaller masks (30)");
   app.add_option("--threads", job.aligner.num_threads, "LibTorch threads (0 = all cores)");
@@ -133,6 +141,7 @@ int RunAlign(int argc, char** argv) {
   job.aligner.use_context = !no_context;
   job.aligner.use_sem = !no_sem;
   job.aligner.refine_pose = !no_refine;
+  job.aligner.respect_candidate_counts = !no_count_assignment;
   job.aligner.cache_dir = cache_dir.empty() ? JoinPaths(job.out_dir, "cache") : cache_dir;
   job.outputs.write_render = !no_render;
   job.shard = ParseShard(shard);
@@ -151,8 +160,8 @@ void DemoOptions::Check() const {
 DemoResult RunDemoJob(const DemoOptions& options) {
   options.Check();
   DemoResult result;
-  const std::string world_dir = JoinPaths(options.work_dir, StrCat("world_seed", options.seed, "_",
-                                                                   options.num_objects));
+  const std::string world_dir =
+      JoinPaths(options.work_dir, StrCat("world_seed", options.seed, "_", options.num_objects));
   // The small library of the tiny world and one room with num_objects annotated objects.
   WorldOptions world = NamedWorld("tiny", world_dir);
   world.name = "demo";
@@ -191,8 +200,8 @@ DemoResult RunDemoJob(const DemoOptions& options) {
     const AlignJobReport report = RunAlignJob(job);
     CAOA_CHECK(report.failures.empty()) << "demo scan failed: " << report.failures[0].second;
     result.align_seconds += report.seconds;
-    const BenchmarkResult scored =
-        EvaluateBenchmark(gt, appearances, ReadPredictionFolder(JoinPaths(job.out_dir, "predictions")));
+    const BenchmarkResult scored = EvaluateBenchmark(
+        gt, appearances, ReadPredictionFolder(JoinPaths(job.out_dir, "predictions")));
     if (!segmented) {
       result.benchmark = scored;
       result.render_path =
@@ -209,8 +218,7 @@ DemoResult RunDemoJob(const DemoOptions& options) {
 
 int RunDemo(int argc, char** argv) {
   DemoOptions options;
-  CLI::App app("Simulate a small scene, align it with the shipped weights, score it",
-               "caoa demo");
+  CLI::App app("Simulate a small scene, align it with the shipped weights, score it", "caoa demo");
   app.add_option("--work", options.work_dir, "working folder (out/demo)");
   app.add_option("--models", options.models_dir, "weights folder (default: the shipped models)");
   app.add_option("--objects", options.num_objects, "annotated objects in the room (10)");
@@ -241,9 +249,10 @@ int RunDemo(int argc, char** argv) {
 int RunEvalBoxes(int argc, char** argv) {
   std::string scan, annotation, library, models = DefaultModelsDir(), out;
   int threads = 0;
-  CLI::App app("Align one annotated scan with ground-truth masks, with and without completion, and "
-               "score the posed boxes against an S2C-Completion annotation (no CAD meshes needed)",
-               "caoa eval-boxes");
+  CLI::App app(
+      "Align one annotated scan with ground-truth masks, with and without completion, and "
+      "score the posed boxes against an S2C-Completion annotation (no CAD meshes needed)",
+      "caoa eval-boxes");
   app.add_option("--scan", scan, "scene folder (ScanNet layout, with aggregation)")->required();
   app.add_option("--annotation", annotation, "S2C-Completion per-scene JSON")->required();
   app.add_option("--library", library, "CAD library root")->required();
@@ -259,9 +268,10 @@ int RunEvalBoxes(int argc, char** argv) {
     bool completion, sem, refine;
   };
   std::string report = "# Box-level check of " + scene.scene_id + "\n\n";
-  for (const Variant& variant : {Variant{"CAOA (w/ CAPCM+SEM)", true, true, true},
-                                 Variant{"CAOA (No Completion)", false, false, true},
-                                 Variant{"CAOA (w/ CAPCM+SEM), no refinement", true, true, false}}) {
+  for (const Variant& variant :
+       {Variant{"CAOA (w/ CAPCM+SEM)", true, true, true},
+        Variant{"CAOA (No Completion)", false, false, true},
+        Variant{"CAOA (w/ CAPCM+SEM), no refinement", true, true, false}}) {
     AlignerOptions options;
     options.use_completion = variant.completion;
     options.use_sem = variant.sem;
@@ -270,8 +280,8 @@ int RunEvalBoxes(int argc, char** argv) {
     options.cache_dir = JoinPaths(out, "cache");
     SceneAligner aligner(library, models, options);
     const SceneAlignment alignment = aligner.Align(scene.scene_id, scene.mesh.vertices, objects);
-    const std::string dir = JoinPaths(out, StrCat("variant_", variant.completion, variant.sem,
-                                                  variant.refine));
+    const std::string dir =
+        JoinPaths(out, StrCat("variant_", variant.completion, variant.sem, variant.refine));
     WriteSceneAlignment(dir, alignment, scene.mesh, aligner.library(), "caoa");
     const BoxEvaluation boxes = EvaluateBoxes(alignment, truth, scene.instances, aligner.library());
     report += std::string("## ") + variant.name + "\n\n" + boxes.ToMarkdown() + "\nRender: `" +

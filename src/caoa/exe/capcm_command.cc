@@ -6,13 +6,12 @@
 #include "caoa/capcm/evaluate.h"
 #include "caoa/capcm/model.h"
 #include "caoa/capcm/train.h"
-#include "caoa/nn/runtime.h"
 #include "caoa/exe/commands.h"
+#include "caoa/nn/runtime.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 
 namespace caoa {
-
 
 int RunTrainCapcm(int argc, char** argv) {
   CapcmTrainOptions options;
@@ -24,8 +23,7 @@ int RunTrainCapcm(int argc, char** argv) {
                  "dataset name in the folder; several separated by commas are mixed")
       ->required();
   app.add_option("--val-data", options.val_dataset_dir, "validation dataset folder (--data)");
-  app.add_option("--val-name", options.val_dataset_name,
-                 "validation dataset (the first --name)");
+  app.add_option("--val-name", options.val_dataset_name, "validation dataset (the first --name)");
   bool keep_synthetic_axes = false;
   app.add_flag("--keep-synthetic-axes", keep_synthetic_axes,
                "train on synthetic samples in the ShapeNet frame (+Y up, canonical heading) "
@@ -45,6 +43,8 @@ int RunTrainCapcm(int argc, char** argv) {
   app.add_option("--min-lr", options.min_learning_rate, "(5e-6)");
   app.add_option("--seed", options.seed, "(1)");
   app.add_flag("--resume", options.resume, "continue from <out>/checkpoint.pt");
+  app.add_option("--init-weights", options.init_weights,
+                 "start from these CAPCM weights (fine-tuning) instead of random ones");
   app.add_option("--threads", options.threads, "LibTorch threads (0 = all cores)");
   app.add_option("--max-batches", options.max_batches_per_epoch, "per epoch (0 = all)");
   app.add_option("--max-val-samples", options.max_val_samples, "(0 = all)");
@@ -116,9 +116,9 @@ int RunCompareCompletion(int argc, char** argv) {
   app.add_option("--out", out_png, "PNG to write")->required();
   app.add_option("--threads", threads, "LibTorch threads (0 = all cores)");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
-  CAOA_CHECK_INPUT(labels.empty() || labels.size() == weights.size(), "--label",
-                   "give one --label per --weights (" << weights.size() << "), got "
-                                                      << labels.size());
+  CAOA_CHECK_INPUT(
+      labels.empty() || labels.size() == weights.size(), "--label",
+      "give one --label per --weights (" << weights.size() << "), got " << labels.size());
   ConfigureTorchThreads(threads);
   std::vector<CapcmModel> models;
   for (const std::string& path : weights) models.push_back(CapcmModel::Load(path));

@@ -26,9 +26,12 @@ MaskSource ParseMaskSource(const std::string& name) {
 
 const char* MaskSourceName(MaskSource source) {
   switch (source) {
-    case MaskSource::kGroundTruth: return "gt";
-    case MaskSource::kPredictions: return "predicted";
-    case MaskSource::kSegmenter: return "segmenter";
+    case MaskSource::kGroundTruth:
+      return "gt";
+    case MaskSource::kPredictions:
+      return "predicted";
+    case MaskSource::kSegmenter:
+      return "segmenter";
   }
   return "gt";
 }
@@ -50,10 +53,10 @@ void AlignJobOptions::Check() const {
 }
 
 std::string AlignJobReport::Summary() const {
-  std::string text = StrCat(aligned_scans, " of ", scans, " scans aligned (", resumed_scans,
-                            " kept from an earlier run), ", objects_aligned, " objects aligned, ",
-                            objects_skipped, " masks skipped, ", failures.size(),
-                            " scans failed; ", seconds, " s\n");
+  std::string text =
+      StrCat(aligned_scans, " of ", scans, " scans aligned (", resumed_scans,
+             " kept from an earlier run), ", objects_aligned, " objects aligned, ", objects_skipped,
+             " masks skipped, ", failures.size(), " scans failed; ", seconds, " s\n");
   for (const auto& [scan, reason] : failures) text += "  FAILED " + scan + ": " + reason + "\n";
   return text;
 }
@@ -153,9 +156,8 @@ ScanObjects MasksOf(const ScanNetScene& scene, const std::string& path,
                        path, "ground-truth masks requested but the scan has no aggregation");
       return ObjectsFromAggregation(scene.instances);
     case MaskSource::kPredictions:
-      return ObjectsFromPredictionList(
-          JoinPaths(options.predictions_dir, scene.scene_id + ".txt"), scene.mesh.NumVertices(),
-          options.min_confidence);
+      return ObjectsFromPredictionList(JoinPaths(options.predictions_dir, scene.scene_id + ".txt"),
+                                       scene.mesh.NumVertices(), options.min_confidence);
     case MaskSource::kSegmenter:
       return options.segment(scene);
   }
@@ -168,15 +170,15 @@ std::vector<std::string> CandidateModels(const CadAppearances* appearances,
   if (appearances == nullptr) return keys;
   const auto it = appearances->find(scan_id);
   if (it == appearances->end()) return keys;
-  for (const auto& [key, count] : it->second) keys.push_back(key);
+  // Each key once per occurrence: the aligner keeps every model within its count.
+  for (const auto& [key, count] : it->second) keys.insert(keys.end(), std::max(count, 1), key);
   return keys;
 }
 
 std::string SummaryPath(const AlignJobOptions& options) {
-  const std::string name =
-      options.shard.IsWhole()
-          ? "summary.json"
-          : StrCat("summary.", options.shard.index, "-of-", options.shard.count, ".json");
+  const std::string name = options.shard.IsWhole() ? "summary.json"
+                                                   : StrCat("summary.", options.shard.index, "-of-",
+                                                            options.shard.count, ".json");
   return JoinPaths(options.out_dir, name);
 }
 
@@ -205,7 +207,8 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
   Progress progress("align", mine.size());
   for (const std::string& path : mine) {
     std::string scan_id = DirectoryExists(path) ? Basename(path) : ScanIdOfPly(path);
-    const std::string json_path = JoinPaths(options.out_dir, "scans/" + scan_id + "/alignment.json");
+    const std::string json_path =
+        JoinPaths(options.out_dir, "scans/" + scan_id + "/alignment.json");
     if (options.resume && FileExists(json_path)) {
       ++report.resumed_scans;
       ++report.aligned_scans;
@@ -219,8 +222,8 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
       const Timer segmentation;
       const ScanObjects objects = MasksOf(scene, path, options);
       report.segmentation_seconds += segmentation.ElapsedSeconds();
-      const SceneAlignment alignment = aligner.Align(
-          scan_id, scene.mesh.vertices, objects, CandidateModels(appearances.get(), scan_id));
+      const SceneAlignment alignment = aligner.Align(scan_id, scene.mesh.vertices, objects,
+                                                     CandidateModels(appearances.get(), scan_id));
       report.alignment_seconds += alignment.seconds.total;
       WriteSceneAlignment(options.out_dir, alignment, scene.mesh, aligner.library(),
                           AlignMethodName(options.aligner.method), options.outputs);
@@ -245,20 +248,19 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
   aligner.SaveCaches();
   report.seconds = timer.ElapsedSeconds();
   report.summary_path = SummaryPath(options);
-  WriteJsonFile(report.summary_path,
-                Json{{"method", AlignMethodName(options.aligner.method)},
-                     {"masks", MaskSourceName(options.masks)},
-                     {"completion", options.aligner.use_completion},
-                     {"context", options.aligner.use_context},
-                     {"sem", options.aligner.use_sem},
-                     {"shard", options.shard.ToString()},
-                     {"scans", per_scan},
-                     {"objects_aligned", report.objects_aligned},
-                     {"objects_skipped", report.objects_skipped},
-                     {"failed_scans", report.failures.size()},
-                     {"alignment_seconds", report.alignment_seconds},
-                     {"segmentation_seconds", report.segmentation_seconds},
-                     {"seconds", report.seconds}});
+  WriteJsonFile(report.summary_path, Json{{"method", AlignMethodName(options.aligner.method)},
+                                          {"masks", MaskSourceName(options.masks)},
+                                          {"completion", options.aligner.use_completion},
+                                          {"context", options.aligner.use_context},
+                                          {"sem", options.aligner.use_sem},
+                                          {"shard", options.shard.ToString()},
+                                          {"scans", per_scan},
+                                          {"objects_aligned", report.objects_aligned},
+                                          {"objects_skipped", report.objects_skipped},
+                                          {"failed_scans", report.failures.size()},
+                                          {"alignment_seconds", report.alignment_seconds},
+                                          {"segmentation_seconds", report.segmentation_seconds},
+                                          {"seconds", report.seconds}});
   return report;
 }
 

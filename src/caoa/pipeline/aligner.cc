@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <thread>
 
 #include "caoa/align/embedding_cache.h"
 #include "caoa/align/ocam.h"
@@ -11,9 +12,11 @@
 #include "caoa/baseline/classical.h"
 #include "caoa/capcm/model.h"
 #include "caoa/nn/runtime.h"
+#include "caoa/pipeline/model_assignment.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
+#include "caoa/util/parallel.h"
 #include "caoa/util/timer.h"
 
 namespace caoa {
@@ -27,9 +30,12 @@ AlignMethod ParseAlignMethod(const std::string& name) {
 
 const char* AlignMethodName(AlignMethod method) {
   switch (method) {
-    case AlignMethod::kCaoa: return "caoa";
-    case AlignMethod::kFpfh: return "fpfh";
-    case AlignMethod::kShot: return "shot";
+    case AlignMethod::kCaoa:
+      return "caoa";
+    case AlignMethod::kFpfh:
+      return "fpfh";
+    case AlignMethod::kShot:
+      return "shot";
   }
   return "caoa";
 }
@@ -43,11 +49,12 @@ void ModelFiles::Check() const {
 }
 
 void AlignerOptions::Check() const {
-  CAOA_CHECK_INPUT(context_radius_m >= 0.0f && std::isfinite(context_radius_m),
-                   "--context-radius", "must be a finite value >= 0");
+  CAOA_CHECK_INPUT(context_radius_m >= 0.0f && std::isfinite(context_radius_m), "--context-radius",
+                   "must be a finite value >= 0");
   CAOA_CHECK_INPUT(min_object_points >= 3, "--min-points", "must be >= 3");
   CAOA_CHECK_INPUT(cad_points >= 64, "--cad-points", "must be >= 64");
   CAOA_CHECK_INPUT(num_threads >= 0, "--threads", "must be >= 0");
+  CAOA_CHECK_INPUT(fit_candidates >= 1, "--fit-candidates", "must be >= 1, got " << fit_candidates);
   refinement.Check();
 }
 
@@ -60,9 +67,9 @@ ModelFiles AlignerOptions::FilesIn(const std::string& models_dir) const {
   files.retrieval = JoinPaths(models_dir, "retrieval.pt");
   if (!classical) {
     if (use_sem) files.sem = JoinPaths(models_dir, "sem.pt");
-    files.ocam = JoinPaths(models_dir, std::string("ocam") +
-                                           (use_completion ? "" : "_no_completion") +
-                                           (use_sem ? "" : "_no_sem") + ".pt");
+    files.ocam =
+        JoinPaths(models_dir, std::string("ocam") + (use_completion ? "" : "_no_completion") +
+                                  (use_sem ? "" : "_no_sem") + ".pt");
   }
   return files;
 }
@@ -102,9 +109,25 @@ struct ObjectWork {
   Points points, context;
   std::vector<std::string> pool;  // Candidate model keys.
   Points completed;
-  std::string key;  // Retrieved model.
-  double similarity = 0.0;
   bool failed = false;
+};
+
+// A model of an object's pool with its descriptor similarity.
+struct RankedModel {
+  std::string key;
+  double similarity = 0.0;
+};
+
+// One (object, model) pair that gets a pose.
+struct PoseCandidate {
+  size_t object = 0;  // Index into the scan's ObjectWork.
+  std::string key;
+  const Points* cad = nullptr;  // CAD surface samples (CadPool-owned).
+  const std::vector<float>* sem_vector = nullptr;
+  double similarity = 0.0;
+  Pose9 pose, network_pose;
+  double refinement_score = 0.0;
+  double fitness = 0.0;  // Classical methods only.
 };
 
 }  // namespace
@@ -148,9 +171,9 @@ struct SceneAligner::Impl {
         retrieval->options().embedding_dim, "retrieval:" + retrieval->Fingerprint(),
         cache_path("retrieval_embeddings.bin"));
     if (sem) {
-      sem_embeddings = std::make_unique<LibraryEmbeddings>(
-          sem->options().embedding_dim, "sem:" + sem->Fingerprint(),
-          cache_path("sem_embeddings.bin"));
+      sem_embeddings = std::make_unique<LibraryEmbeddings>(sem->options().embedding_dim,
+                                                           "sem:" + sem->Fingerprint(),
+                                                           cache_path("sem_embeddings.bin"));
     }
   }
 
@@ -207,6 +230,11 @@ struct SceneAligner::Impl {
     return pool;
   }
 
+  int RefinementThreads() const {
+    return options.num_threads > 0 ? options.num_threads
+                                   : static_cast<int>(std::thread::hardware_concurrency());
+  }
+
   SceneAlignment Align(const std::string& scan_id, const Points& scan_points,
                        const ScanObjects& objects, std::vector<std::string> candidate_models);
 };
@@ -241,8 +269,8 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
       continue;
     }
     if (static_cast<int>(item.points.size()) < options.min_object_points) {
-      skip(object, StrCat("too few points (", item.points.size(), " < ",
-                          options.min_object_points, ")"));
+      skip(object,
+           StrCat("too few points (", item.points.size(), " < ", options.min_object_points, ")"));
       continue;
     }
     const Aabb box = Aabb::FromPoints(item.points);
@@ -270,11 +298,12 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
   }
   result.seconds.completion = stage.ElapsedSeconds();
 
-  // Stage 3: retrieval of the most similar model of each object's pool.
+  // Stage 3: retrieval: the descriptor similarity of each object to every model of its pool.
   stage.Restart();
   const auto observed = [&](const ObjectWork& item) -> const Points& {
     return capcm ? item.completed : item.points;
   };
+  std::vector<std::vector<RankedModel>> ranked(work.size());
   if (!work.empty()) {
     std::vector<Points> queries;
     for (const ObjectWork& item : work) queries.push_back(observed(item));
@@ -282,109 +311,160 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
     for (size_t i = 0; i < work.size(); ++i) {
       ObjectWork& item = work[i];
       EmbedPool(&item.pool);
-      double best = -2.0;
       for (const std::string& key : item.pool) {
         const std::vector<float>& model = *retrieval_embeddings->cache().Find(key);
         double dot = 0.0;
         for (size_t d = 0; d < model.size(); ++d) dot += model[d] * descriptors[i][d];
-        if (dot > best) {
-          best = dot;
-          item.key = key;
-        }
+        ranked[i].push_back({key, dot});
       }
-      if (item.key.empty()) {
+      // Most similar first; equal similarities by key, so the order never depends on the pool's.
+      std::sort(ranked[i].begin(), ranked[i].end(), [](const RankedModel& a, const RankedModel& b) {
+        return a.similarity != b.similarity ? a.similarity > b.similarity : a.key < b.key;
+      });
+      if (ranked[i].empty()) {
         skip(*item.object, "no readable CAD model of its category in the library");
         item.failed = true;
       }
-      item.similarity = best;
+    }
+  }
+  // The models to pose for each object: its `fit_candidates` most similar ones when the fit
+  // decides (CAOA with refinement), otherwise the one chosen by similarity alone, jointly over
+  // the scan's objects when the candidates carry counts.
+  const bool counted = options.respect_candidate_counts && !candidate_models.empty();
+  const bool fit_decides =
+      options.method == AlignMethod::kCaoa && options.refine_pose && options.fit_candidates > 1;
+  std::vector<std::vector<std::string>> to_pose(work.size());
+  if (fit_decides) {
+    for (size_t i = 0; i < work.size(); ++i) {
+      for (size_t k = 0; k < ranked[i].size() && k < static_cast<size_t>(options.fit_candidates);
+           ++k) {
+        to_pose[i].push_back(ranked[i][k].key);
+      }
+    }
+  } else {
+    std::vector<ModelCandidates> by_similarity(work.size());
+    for (size_t i = 0; i < work.size(); ++i) {
+      for (const RankedModel& model : ranked[i]) {
+        by_similarity[i].keys.push_back(model.key);
+        by_similarity[i].costs.push_back(-model.similarity);
+      }
+    }
+    const std::vector<std::string> chosen =
+        AssignModels(by_similarity, counted ? candidate_models : std::vector<std::string>());
+    for (size_t i = 0; i < work.size(); ++i) {
+      if (!chosen[i].empty()) to_pose[i] = {chosen[i]};
+    }
+  }
+  std::vector<PoseCandidate> candidates;
+  for (size_t i = 0; i < work.size(); ++i) {
+    if (work[i].failed) continue;
+    for (const std::string& key : to_pose[i]) {
+      PoseCandidate candidate;
+      candidate.object = i;
+      candidate.key = key;
+      candidate.cad = library.SurfacePoints(key, options.cad_points);
+      for (const RankedModel& model : ranked[i]) {
+        if (model.key == key) candidate.similarity = model.similarity;
+      }
+      candidates.push_back(candidate);
     }
   }
   result.seconds.retrieval = stage.ElapsedSeconds();
 
-  // Stage 4: symmetry vectors of the retrieved models (cached per model).
+  // Stage 4: symmetry vectors of the candidate models (cached per model).
   stage.Restart();
-  std::vector<const std::vector<float>*> sem_vectors(work.size(), nullptr);
   if (sem) {
-    for (size_t i = 0; i < work.size(); ++i) {
-      if (!work[i].failed) sem_vectors[i] = &SemVector(work[i].key);
-    }
+    for (PoseCandidate& candidate : candidates) candidate.sem_vector = &SemVector(candidate.key);
   }
   result.seconds.symmetry = stage.ElapsedSeconds();
 
-  // Stage 5: poses.
+  // Stage 5: poses of every candidate.
   stage.Restart();
-  std::vector<size_t> active;
-  for (size_t i = 0; i < work.size(); ++i) {
-    if (!work[i].failed) active.push_back(i);
-  }
-  std::vector<Pose9> poses(work.size());
-  std::vector<double> fitness(work.size(), 0.0);
   if (options.method == AlignMethod::kCaoa) {
     std::vector<OcamInput> inputs;
-    for (const size_t i : active) {
-      inputs.push_back({&observed(work[i]), library.SurfacePoints(work[i].key, options.cad_points),
-                        sem_vectors[i]});
+    for (const PoseCandidate& candidate : candidates) {
+      inputs.push_back({&observed(work[candidate.object]), candidate.cad, candidate.sem_vector});
     }
     if (!inputs.empty()) {
       const std::vector<Pose9> predicted = ocam->PredictBatch(inputs);
-      for (size_t j = 0; j < active.size(); ++j) poses[active[j]] = predicted[j];
+      for (size_t j = 0; j < candidates.size(); ++j) candidates[j].pose = predicted[j];
     }
   } else {
     ClassicalAlignOptions classical;
     classical.descriptor = options.method == AlignMethod::kFpfh ? ClassicalDescriptor::kFpfh
                                                                 : ClassicalDescriptor::kShot;
     classical.seed = options.seed;
-    for (const size_t i : active) {
+    for (PoseCandidate& candidate : candidates) {
+      ObjectWork& item = work[candidate.object];
       try {
-        const ClassicalAlignResult registered = AlignClassical(
-            work[i].points, *library.SurfacePoints(work[i].key, options.cad_points), classical);
-        poses[i] = registered.scan_from_cad;
-        fitness[i] = registered.fitness;
+        const ClassicalAlignResult registered =
+            AlignClassical(item.points, *candidate.cad, classical);
+        candidate.pose = registered.scan_from_cad;
+        candidate.fitness = registered.fitness;
       } catch (const Error& error) {
-        skip(*work[i].object, std::string("registration failed: ") + error.what());
-        work[i].failed = true;
+        skip(*item.object, std::string("registration failed: ") + error.what());
+        item.failed = true;
       }
     }
   }
+  for (PoseCandidate& candidate : candidates) candidate.network_pose = candidate.pose;
   result.seconds.alignment = stage.ElapsedSeconds();
 
-  // Stage 6: gravity-aware refinement of the network poses.
+  // Stage 6: gravity-aware refinement of the network poses, objects in parallel (each call is
+  // independent and deterministic, so the result does not depend on the threads).
   stage.Restart();
-  std::vector<Pose9> network_poses = poses;
-  std::vector<double> refinement_scores(work.size(), 0.0);
   if (options.method == AlignMethod::kCaoa && options.refine_pose) {
-    for (const size_t i : active) {
-      const RefinedPose refined =
-          RefinePoseUpright(work[i].points, work[i].completed,
-                            *library.SurfacePoints(work[i].key, options.cad_points), poses[i],
-                            options.refinement);
-      poses[i] = refined.pose;
-      refinement_scores[i] = refined.score;
+    ParallelFor(static_cast<int>(candidates.size()), RefinementThreads(), [&](int j) {
+      PoseCandidate& candidate = candidates[j];
+      const ObjectWork& item = work[candidate.object];
+      const RefinedPose refined = RefinePoseUpright(item.points, item.completed, *candidate.cad,
+                                                    candidate.pose, options.refinement);
+      candidate.pose = refined.pose;
+      candidate.refinement_score = refined.score;
+    });
+  }
+  // With several candidates per object, the fit decides (jointly under the counts).
+  std::vector<const PoseCandidate*> chosen(work.size(), nullptr);
+  if (fit_decides) {
+    std::vector<ModelCandidates> by_fit(work.size());
+    for (const PoseCandidate& candidate : candidates) {
+      by_fit[candidate.object].keys.push_back(candidate.key);
+      by_fit[candidate.object].costs.push_back(candidate.refinement_score);
     }
+    const std::vector<std::string> keys =
+        AssignModels(by_fit, counted ? candidate_models : std::vector<std::string>());
+    for (const PoseCandidate& candidate : candidates) {
+      if (candidate.key == keys[candidate.object]) chosen[candidate.object] = &candidate;
+    }
+  } else {
+    for (const PoseCandidate& candidate : candidates) chosen[candidate.object] = &candidate;
   }
   result.seconds.refinement = stage.ElapsedSeconds();
 
   for (size_t i = 0; i < work.size(); ++i) {
     const ObjectWork& item = work[i];
-    if (item.failed) continue;
-    const CadModel& model = *library.Model(item.key);
+    if (item.failed || chosen[i] == nullptr) continue;
+    const PoseCandidate& candidate = *chosen[i];
+    const CadModel& model = *library.Model(candidate.key);
     ObjectAlignment aligned;
     aligned.instance_id = item.object->instance_id;
     aligned.label = item.object->label;
     aligned.catid_cad = model.synset;
     aligned.id_cad = model.model_id;
     aligned.symmetry = model.symmetry;
-    aligned.retrieval_similarity = item.similarity;
+    aligned.retrieval_similarity = candidate.similarity;
     aligned.confidence = item.object->confidence;
-    aligned.scan_from_cad = poses[i];
+    aligned.scan_from_cad = candidate.pose;
     aligned.cad_center = model.bbox_center.cast<double>();
-    aligned.benchmark_pose = BenchmarkPoseFromScanFromCad(poses[i].Matrix(), aligned.cad_center);
+    aligned.benchmark_pose =
+        BenchmarkPoseFromScanFromCad(candidate.pose.Matrix(), aligned.cad_center);
     aligned.num_object_points = static_cast<int>(item.points.size());
     aligned.num_context_points = static_cast<int>(item.context.size());
     aligned.completed = item.completed;
-    aligned.registration_fitness = fitness[i];
-    aligned.network_pose = network_poses[i];
-    aligned.refinement_score = refinement_scores[i];
+    aligned.registration_fitness = candidate.fitness;
+    aligned.network_pose = candidate.network_pose;
+    aligned.refinement_score = candidate.refinement_score;
+    aligned.models_tried = static_cast<int>(to_pose[i].size());
     result.objects.push_back(std::move(aligned));
   }
   result.seconds.total = total.ElapsedSeconds();

@@ -30,23 +30,33 @@ const char* AlignMethodName(AlignMethod method);
 // files by name: CAPCM "capcm.pt" / "capcm_no_context.pt"; OCAM "ocam" + "_no_completion" (trained
 // on partial points) + "_no_sem" (trained without symmetry vectors) + ".pt".
 struct ModelFiles {
-  std::string capcm;      // Empty when completion is off.
+  std::string capcm;  // Empty when completion is off.
   std::string retrieval;
-  std::string sem;        // Empty when SEM is off or the method is classical.
-  std::string ocam;       // Empty for the classical methods.
+  std::string sem;   // Empty when SEM is off or the method is classical.
+  std::string ocam;  // Empty for the classical methods.
   // Every path that must exist; throws InputError naming the first missing file.
   void Check() const;
 };
 
 struct AlignerOptions {
   AlignMethod method = AlignMethod::kCaoa;
-  bool use_completion = true;   // Off: OCAM sees the partial object points (--no-completion).
-  bool use_context = true;      // Off: CAPCM without the -1 context points (--no-context).
-  bool use_sem = true;          // Off: OCAM without the symmetry vector (--no-sem).
+  bool use_completion = true;  // Off: OCAM sees the partial object points (--no-completion).
+  bool use_context = true;     // Off: CAPCM without the -1 context points (--no-context).
+  bool use_sem = true;         // Off: OCAM without the symmetry vector (--no-sem).
   // Gravity-aware heading search + ICP after OCAM (pose_refinement.h; not in the paper). Off:
   // OCAM's pose as it is (--no-refine).
   bool refine_pose = true;
   PoseRefinementOptions refinement;
+  // Ours, not in the paper. CAOA with refinement poses each object with its `fit_candidates` most
+  // similar models (descriptor similarity) and keeps the one the refined pose fits best (the
+  // refinement's trimmed Chamfer score): retrieval by descriptor alone is weak at telling models
+  // of one category apart. 1 = the most similar model only (--fit-candidates).
+  int fit_candidates = 3;
+  // When the candidate models carry counts (the scan's cad_appearances), models are assigned to
+  // the scan's objects jointly (minimum-cost assignment, model_assignment.h) so that no model goes
+  // to more objects than its count: the Scan2CAD benchmark skips predictions beyond it. Off:
+  // every object takes its own best model (--no-count-assignment).
+  bool respect_candidate_counts = true;
   float context_radius_m = 1.0f;  // R_ctxt; the paper's best value (100 cm).
   // Masks with fewer points are skipped: below ~30 points neither a box nor a completion is
   // meaningful (a CAPCM input of 2,048 points would repeat each point ~70 times).
@@ -56,7 +66,7 @@ struct AlignerOptions {
   // Folder for library embeddings (retrieval descriptors, SEM vectors) reused across runs and
   // tagged with the weights' fingerprints; "" = keep them in memory only.
   std::string cache_dir;
-  uint64_t seed = 1;  // Classical baselines' RANSAC.
+  uint64_t seed = 1;   // Classical baselines' RANSAC.
   void Check() const;  // Throws InputError.
 
   // The files of `models_dir` this configuration needs.
@@ -66,18 +76,19 @@ struct AlignerOptions {
 struct ObjectAlignment {
   int instance_id = -1;
   std::string label;
-  std::string catid_cad, id_cad;  // The retrieved model.
+  std::string catid_cad, id_cad;        // The retrieved model.
   Symmetry symmetry = Symmetry::kNone;  // Of the retrieved model (library label).
   double retrieval_similarity = 0.0;    // Cosine similarity of the descriptors.
   double confidence = 1.0;              // Of the mask.
-  Pose9 scan_from_cad;   // CAD frame -> raw scan frame.
-  Pose9 benchmark_pose;  // Scan2CAD convention: scan_from_cad * T(-cad box centre).
+  Pose9 scan_from_cad;                  // CAD frame -> raw scan frame.
+  Pose9 benchmark_pose;                 // Scan2CAD convention: scan_from_cad * T(-cad box centre).
   Eigen::Vector3d cad_center = Eigen::Vector3d::Zero();
   int num_object_points = 0, num_context_points = 0;
-  Points completed;  // CAPCM output (scan frame); empty without completion.
+  Points completed;                   // CAPCM output (scan frame); empty without completion.
   double registration_fitness = 0.0;  // Classical methods only.
-  Pose9 network_pose;            // OCAM's own pose (before refinement).
-  double refinement_score = 0.0;  // Trimmed Chamfer of the returned pose (metres); 0 unrefined.
+  Pose9 network_pose;                 // OCAM's own pose (before refinement).
+  double refinement_score = 0.0;      // Trimmed Chamfer of the returned pose (metres); 0 unrefined.
+  int models_tried = 1;               // Candidate models posed for this object (fit_candidates).
 };
 
 struct StageSeconds {
@@ -104,8 +115,9 @@ class SceneAligner {
 
   // `candidate_models` (model keys, e.g. the scan's cad_appearances), when not empty, restricts
   // retrieval to them; otherwise every library model of the object's candidate synsets is a
-  // candidate. Throws caoa::Error only for a malformed scan (non-finite points); per-object
-  // problems end up in SceneAlignment::skipped.
+  // candidate. A key listed n times goes to at most n objects (respect_candidate_counts; objects
+  // beyond the counts of their category keep their own best model). Throws caoa::Error only for a
+  // malformed scan (non-finite points); per-object problems end up in SceneAlignment::skipped.
   SceneAlignment Align(const std::string& scan_id, const Points& scan_points,
                        const ScanObjects& objects,
                        const std::vector<std::string>& candidate_models = {});

@@ -41,10 +41,14 @@ struct PaperRow {
 const PaperRow kPaperRows[] = {
     {"paper: FPFH", {0.00, 1.92, 0.00, 10.00, 5.41, 2.04, 1.75, 2.57, 4.45}},
     {"paper: SHOT", {0.00, 1.43, 1.16, 7.08, 3.57, 1.47, 0.44, 1.83, 3.14}},
-    {"paper: CAOA (No Completion) - Sph", {55.75, 45.50, 45.50, 74.29, 38.31, 63.70, 53.93, 48.63, 60.92}},
-    {"paper: CAOA (w/ CAPCM) - Sph", {84.24, 59.49, 70.62, 83.45, 58.47, 81.03, 74.55, 67.45, 75.83}},
-    {"paper: CAOA (w/ CAPCM+SEM) - Sph", {86.51, 61.21, 72.23, 84.52, 60.55, 81.65, 78.26, 69.17, 77.51}},
-    {"paper: CAOA (w/ CAPCM+SEM) - GT", {88.71, 73.58, 81.35, 93.87, 75.00, 87.14, 84.62, 78.15, 86.54}},
+    {"paper: CAOA (No Completion) - Sph",
+     {55.75, 45.50, 45.50, 74.29, 38.31, 63.70, 53.93, 48.63, 60.92}},
+    {"paper: CAOA (w/ CAPCM) - Sph",
+     {84.24, 59.49, 70.62, 83.45, 58.47, 81.03, 74.55, 67.45, 75.83}},
+    {"paper: CAOA (w/ CAPCM+SEM) - Sph",
+     {86.51, 61.21, 72.23, 84.52, 60.55, 81.65, 78.26, 69.17, 77.51}},
+    {"paper: CAOA (w/ CAPCM+SEM) - GT",
+     {88.71, 73.58, 81.35, 93.87, 75.00, 87.14, 84.62, 78.15, 86.54}},
 };
 
 struct RowSpec {
@@ -52,6 +56,8 @@ struct RowSpec {
   AlignMethod method;
   bool completion, sem;
   bool refine = true;  // CAOA rows: the upright heading refinement after OCAM.
+  // Models assigned jointly within each scan's cad_appearances counts (AlignerOptions).
+  bool count_assignment = true;
 };
 
 std::vector<RowSpec> RowSpecs(bool baselines) {
@@ -65,6 +71,10 @@ std::vector<RowSpec> RowSpecs(bool baselines) {
   specs.push_back({"CAOA (w/ CAPCM+SEM)", AlignMethod::kCaoa, true, true});
   // OCAM's own poses, to show what the refinement (not in the paper) adds.
   specs.push_back({"CAOA (w/ CAPCM+SEM), no refinement", AlignMethod::kCaoa, true, true, false});
+  // Every object's model chosen on its own, as before the count assignment (ours, not in the
+  // paper), to show what the assignment adds.
+  specs.push_back(
+      {"CAOA (w/ CAPCM+SEM), no count assignment", AlignMethod::kCaoa, true, true, true, false});
   return specs;
 }
 
@@ -101,6 +111,7 @@ AlignJobOptions JobFor(const BenchmarkRunOptions& options, const RowSpec& spec, 
   job.aligner.use_completion = spec.completion;
   job.aligner.use_sem = spec.sem;
   job.aligner.refine_pose = spec.refine;
+  job.aligner.respect_candidate_counts = spec.count_assignment;
   job.aligner.num_threads = options.num_threads;
   job.aligner.cache_dir = JoinPaths(options.work_dir, "cache");
   job.outputs.write_render = false;
@@ -112,7 +123,7 @@ AlignJobOptions JobFor(const BenchmarkRunOptions& options, const RowSpec& spec, 
 double Percent(const BenchmarkResult& result, BenchmarkClass c) {
   const auto it = result.per_class.find(c);
   return it == result.per_class.end() || it->second.total == 0 ? NAN
-                                                                : 100.0 * it->second.Accuracy();
+                                                               : 100.0 * it->second.Accuracy();
 }
 
 std::string Cell(double value) {
@@ -157,8 +168,8 @@ std::string Table1Csv(const std::vector<BenchmarkRow>& rows) {
     out += row.label + "," + row.masks + "," + std::to_string(row.scans);
     for (BenchmarkClass c : AllBenchmarkClasses()) out += "," + Cell(Percent(row.result, c));
     out += "," + Cell(100.0 * row.result.ClassAverage()) + "," +
-           Cell(100.0 * row.result.InstanceAverage()) + "," +
-           std::to_string(row.result.Aligned()) + "," + std::to_string(row.result.Total()) + "\n";
+           Cell(100.0 * row.result.InstanceAverage()) + "," + std::to_string(row.result.Aligned()) +
+           "," + std::to_string(row.result.Total()) + "\n";
   }
   return out;
 }
@@ -166,9 +177,12 @@ std::string Table1Csv(const std::vector<BenchmarkRow>& rows) {
 // Legend labels short enough for the chart's legend column.
 std::string ChartLabel(const BenchmarkRow& row) {
   std::string label = row.label;
-  const std::string unrefined = ", no refinement";
-  if (const size_t at = label.find(unrefined); at != std::string::npos) {
-    label = label.substr(0, at) + " raw";
+  for (const auto& [long_form, short_form] :
+       {std::pair<std::string, std::string>{", no refinement", " raw"},
+        std::pair<std::string, std::string>{", no count assignment", " free"}}) {
+    if (const size_t at = label.find(long_form); at != std::string::npos) {
+      label = label.substr(0, at) + short_form;
+    }
   }
   const std::string prefix = "CAOA (";
   if (label.rfind(prefix, 0) == 0) label = "CAOA " + label.substr(prefix.size());
@@ -219,7 +233,8 @@ std::vector<std::string> CheckClaims(const std::vector<BenchmarkRow>& rows) {
       claims.push_back(what + ": not measured (a row is missing)");
       return;
     }
-    const double gain = 100.0 * (better->result.InstanceAverage() - worse->result.InstanceAverage());
+    const double gain =
+        100.0 * (better->result.InstanceAverage() - worse->result.InstanceAverage());
     const bool held = gain >= 0.5 * paper_gain;
     char text[256];
     std::snprintf(text, sizeof(text), "%s: paper +%.1f points, here %+.2f points (%s vs %s) -> %s",
@@ -238,6 +253,10 @@ std::vector<std::string> CheckClaims(const std::vector<BenchmarkRow>& rows) {
   claims.push_back(
       "our addition, not in the paper: the upright heading refinement after OCAM; its effect is "
       "the difference between the rows with and without \"no refinement\"");
+  claims.push_back(
+      "our addition, not in the paper: the joint assignment of models within each scan's "
+      "cad_appearances counts (the benchmark skips a model's predictions beyond its count); its "
+      "effect is the difference between the rows with and without \"no count assignment\"");
   claim("ground-truth masks add about 10 points", FindRow(rows, "CAOA (w/ CAPCM+SEM)", "gt"),
         FindRow(rows, "CAOA (w/ CAPCM+SEM)", "predicted"), 86.54 - 77.51);
   claims.push_back(
@@ -280,11 +299,11 @@ std::vector<RuntimeRow> MeasureRuntime(const BenchmarkRunOptions& options) {
       row.segmentation_seconds = segmented.segmentation_seconds;
     }
     if (options.run_baselines) {
-      row.fpfh_seconds = RunAlignJob(JobFor(local, {"fpfh", AlignMethod::kFpfh, false, false},
-                                            true, scans, JoinPaths(world_dir, "align_fpfh")))
+      row.fpfh_seconds = RunAlignJob(JobFor(local, {"fpfh", AlignMethod::kFpfh, false, false}, true,
+                                            scans, JoinPaths(world_dir, "align_fpfh")))
                              .alignment_seconds;
-      row.shot_seconds = RunAlignJob(JobFor(local, {"shot", AlignMethod::kShot, false, false},
-                                            true, scans, JoinPaths(world_dir, "align_shot")))
+      row.shot_seconds = RunAlignJob(JobFor(local, {"shot", AlignMethod::kShot, false, false}, true,
+                                            scans, JoinPaths(world_dir, "align_shot")))
                              .alignment_seconds;
     } else {
       row.fpfh_seconds = row.shot_seconds = NAN;
@@ -323,8 +342,7 @@ BenchmarkReport RunBenchmark(const BenchmarkRunOptions& options_in) {
       ReadFullAnnotations(JoinPaths(options.world_dir, "scan2cad/full_annotations.json"));
   const CadAppearances appearances =
       ReadCadAppearances(JoinPaths(options.world_dir, "scan2cad/cad_appearances.json"));
-  const std::vector<std::string> all_scans =
-      ListScanFolders(JoinPaths(options.world_dir, "scans"));
+  const std::vector<std::string> all_scans = ListScanFolders(JoinPaths(options.world_dir, "scans"));
 
   BenchmarkReport report;
   std::vector<std::string> mask_kinds = {"gt"};
@@ -356,10 +374,9 @@ BenchmarkReport RunBenchmark(const BenchmarkRunOptions& options_in) {
   std::string md = "# Benchmark on the simulated validation world\n\n";
   md += "Regenerated by:\n\n```bash\n" + options.command + "\n```\n\n";
   md += StrCat("Machine: ", CpuName(), ", ", std::thread::hardware_concurrency(),
-               " hardware threads, CPU only (LibTorch ", options.num_threads == 0
-                                                             ? std::string("all cores")
-                                                             : std::to_string(options.num_threads) +
-                                                                   " threads",
+               " hardware threads, CPU only (LibTorch ",
+               options.num_threads == 0 ? std::string("all cores")
+                                        : std::to_string(options.num_threads) + " threads",
                "). World: `", options.world_dir, "`; masks: ground truth (the scans' ",
                "aggregations) and ", options.segment ? options.segmenter_name : "(none)",
                ". The paper's rows are on real ScanNet; ours on simulated scans.\n\n");
@@ -368,26 +385,30 @@ BenchmarkReport RunBenchmark(const BenchmarkRunOptions& options_in) {
   std::vector<std::pair<std::string, BenchmarkResult>> nine;
   for (const BenchmarkRow& row : report.rows) nine.emplace_back(RowLabel(row), row.result);
   md += FormatBenchmarkTable(nine, TableLayout::kNineClasses) + "\n";
-  md += "![Table 1 chart](benchmark_table1.png)\n\nIn the chart, \"pred\" is the built-in "
-        "segmenter's masks, \"GT\" the ground-truth masks, and \"raw\" OCAM's own pose without "
-        "the upright refinement.\n\n## The paper's claims\n\n";
+  md +=
+      "![Table 1 chart](benchmark_table1.png)\n\nIn the chart, \"pred\" is the built-in "
+      "segmenter's masks, \"GT\" the ground-truth masks, \"raw\" OCAM's own pose without "
+      "the upright refinement, and \"free\" every object's model chosen on its own (no count "
+      "assignment).\n\n## The paper's claims\n\n";
   for (const std::string& claim : report.claims) md += "- " + claim + "\n";
   if (!report.runtime.empty()) {
     md += "\n## Table 3: runtime per scene (s)\n\n";
-    md += "| objects | aligned | CAOA (alignment) | segmentation | CAOA total | FPFH | SHOT | "
-          "FPFH / CAOA | paper CAOA + Sph |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    md +=
+        "| objects | aligned | CAOA (alignment) | segmentation | CAOA total | FPFH | SHOT | "
+        "FPFH / CAOA | paper CAOA + Sph |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     const std::map<int, std::string> paper = {{7, "0.35"}, {16, "0.5"}, {20, "0.56"}};
     for (const RuntimeRow& r : report.runtime) {
       const double total =
           r.caoa_seconds + (std::isfinite(r.segmentation_seconds) ? r.segmentation_seconds : 0.0);
       md += StrCat("| ", r.objects, " | ", r.aligned_objects, " | ", Cell(r.caoa_seconds), " | ",
                    Cell(r.segmentation_seconds), " | ", Cell(total), " | ", Cell(r.fpfh_seconds),
-                   " | ", Cell(r.shot_seconds), " | ", Cell(r.fpfh_seconds / r.caoa_seconds),
-                   " | ", paper.count(r.objects) ? paper.at(r.objects) : "-", " |\n");
+                   " | ", Cell(r.shot_seconds), " | ", Cell(r.fpfh_seconds / r.caoa_seconds), " | ",
+                   paper.count(r.objects) ? paper.at(r.objects) : "-", " |\n");
     }
-    md += "\nCAOA (alignment): object/context extraction, CAPCM, retrieval, SEM (cached per CAD "
-          "model after a warm-up run) and OCAM for all objects of the scene, without I/O. The "
-          "paper's figures include segmentation, on a Ryzen 5900X + RTX 3090.\n";
+    md +=
+        "\nCAOA (alignment): object/context extraction, CAPCM, retrieval, SEM (cached per CAD "
+        "model after a warm-up run) and OCAM for all objects of the scene, without I/O. The "
+        "paper's figures include segmentation, on a Ryzen 5900X + RTX 3090.\n";
   }
   report.markdown_path = JoinPaths(options.docs_dir, "benchmark.md");
   report.csv_path = JoinPaths(options.docs_dir, "benchmark_table1.csv");

@@ -46,6 +46,7 @@ std::string SceneAlignmentJson(const SceneAlignment& alignment, const std::strin
          {"benchmark_pose", PoseJson(object.benchmark_pose)},
          {"network_pose", PoseJson(object.network_pose)},
          {"refinement_score", object.refinement_score},
+         {"models_tried", object.models_tried},
          {"cad_center", {object.cad_center.x(), object.cad_center.y(), object.cad_center.z()}}});
   }
   Json skipped = Json::array();

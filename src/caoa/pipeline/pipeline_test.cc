@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 
+#include "caoa/align/point_prep.h"
 #include "caoa/dataset/s2c_builder.h"
 #include "caoa/eval/scan2cad_benchmark.h"
 #include "caoa/io/instance_masks.h"
@@ -12,12 +14,11 @@
 #include "caoa/io/ply.h"
 #include "caoa/io/prediction_csv.h"
 #include "caoa/io/scan2cad.h"
-#include "caoa/align/point_prep.h"
 #include "caoa/pipeline/align_job.h"
 #include "caoa/pipeline/pose_refinement.h"
-#include "caoa/sim/cad_library.h"
 #include "caoa/pipeline/tiny_models.h"
 #include "caoa/render/image.h"
+#include "caoa/sim/cad_library.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
@@ -129,6 +130,58 @@ TEST_F(PipelineTest, AlignsTinyScenesWritesEveryOutputAndScoresThem) {
   EXPECT_EQ(RunAlignJob(resume).resumed_scans, 2);
 }
 
+TEST_F(PipelineTest, ModelsStayWithinTheScansAppearanceCounts) {
+  // Each scan's cad_appearances with every count cut to one: several objects of one category
+  // then compete for the listed models, and no model may be predicted more often than listed
+  // (the benchmark skips the extra predictions).
+  const CadAppearances full = ReadCadAppearances(dir_->File("world/scan2cad/cad_appearances.json"));
+  CadAppearances single = full;
+  for (auto& [scan, models] : single) {
+    for (auto& [key, count] : models) count = 1;
+  }
+  ScopedTempDir out;
+  WriteCadAppearances(out.File("single_appearances.json"), single);
+  for (const int fit_candidates : {1, 3}) {
+    AlignJobOptions job = Job(out.File("align_" + std::to_string(fit_candidates)));
+    job.cad_appearances = out.File("single_appearances.json");
+    job.aligner.fit_candidates = fit_candidates;
+    job.outputs.write_render = false;
+    const AlignJobReport report = RunAlignJob(job);
+    ASSERT_TRUE(report.failures.empty()) << report.Summary();
+    int objects = 0, contested_categories = 0;
+    for (const auto& [scan, models] : single) {
+      std::map<std::string, int> category_slots, used;
+      for (const auto& [key, count] : models) ++category_slots[key.substr(0, key.find('_'))];
+      std::map<std::string, int> category_objects;
+      const std::vector<PredictionRow> rows =
+          ReadPredictionCsv(JoinPaths(job.out_dir, "predictions/" + scan + ".csv"));
+      for (const PredictionRow& row : rows) {
+        ++used[row.catid_cad + "_" + row.id_cad];
+        ++category_objects[row.catid_cad];
+      }
+      objects += static_cast<int>(rows.size());
+      for (const auto& [category, count] : category_objects) {
+        if (count >= 2 && count <= category_slots[category]) ++contested_categories;
+      }
+      for (const auto& [key, count] : used) {
+        const std::string category = key.substr(0, key.find('_'));
+        // Beyond the count only when the category has more objects than listed models.
+        if (category_objects[category] <= category_slots[category]) {
+          EXPECT_LE(count, 1) << scan << " " << key << " (fit candidates " << fit_candidates << ")";
+        }
+      }
+    }
+    EXPECT_GT(objects, 0);
+    EXPECT_GT(contested_categories, 0) << "no category with two objects and two listed models";
+    const Json alignment =
+        ReadJsonFile(JoinPaths(job.out_dir, "scans/" + single.begin()->first + "/alignment.json"));
+    for (const Json& object : alignment["objects"]) {
+      EXPECT_LE(object["models_tried"].get<int>(), fit_candidates);
+      EXPECT_GE(object["models_tried"].get<int>(), 1);
+    }
+  }
+}
+
 TEST_F(PipelineTest, AblationsAndShardsUseTheirOwnWeightsAndScans) {
   ScopedTempDir out;
   AlignJobOptions job = Job(out.path());
@@ -197,8 +250,7 @@ TEST_F(PipelineTest, BadScansAndMasksAreReportedWhileTheOthersAreAligned) {
   // A library copy in which one model's mesh file is unreadable (truncated to garbage).
   std::filesystem::copy(dir_->File("world/shapenet"), library.path(),
                         std::filesystem::copy_options::recursive);
-  const std::vector<std::string> keys =
-      CadPool(library.path()).KeysOfSynsets({"*"});
+  const std::vector<std::string> keys = CadPool(library.path()).KeysOfSynsets({"*"});
   ASSERT_GT(keys.size(), 2u);
   const CadLibraryEntry victim = CadPool(library.path()).Entry(keys[0]);
   WriteTestFile(victim.obj_path, "v 0 0\nf 1 2 3\n");
@@ -253,7 +305,8 @@ TEST(ReadScanInputTest, RefusesScansOverTheVertexLimit) {
     const std::string message = error.what();
     EXPECT_NE(message.find(ply), std::string::npos) << message;
     EXPECT_NE(message.find("4 vertices, over the limit of 3 (--max-scan-vertices)"),
-              std::string::npos) << message;
+              std::string::npos)
+        << message;
   }
   // A scene folder: the limit names its mesh.
   CreateDirectories(dir.File("scene0001_00"));
@@ -276,7 +329,8 @@ TEST(ReadScanInputTest, RefusesScansOverTheVertexLimit) {
     FAIL() << "expected InputError";
   } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("2000000000 vertices, over the limit of 3000000"),
-              std::string::npos) << error.what();
+              std::string::npos)
+        << error.what();
   }
   // Within the limit, the same file is the reader's problem (truncated data).
   EXPECT_THROW(ReadScanInput(huge, 3000000000ull), InputError);

@@ -14,6 +14,7 @@
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
+#include "caoa/util/parallel.h"
 #include "caoa/util/progress.h"
 #include "caoa/util/random.h"
 #include "caoa/util/timer.h"
@@ -82,23 +83,6 @@ Overlap ComputeOverlap(const std::vector<int>& vertices, const SceneTruth& truth
     }
   }
   return out;
-}
-
-// Runs body(k) for k in [0, n) on `threads` threads; the first exception is rethrown.
-template <typename Body>
-void ParallelFor(int n, int threads, Body body) {
-  std::exception_ptr error;
-  std::mutex mutex;
-#pragma omp parallel for schedule(dynamic) num_threads(threads)
-  for (int k = 0; k < n; ++k) {
-    try {
-      body(k);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
-    }
-  }
-  if (error) std::rethrow_exception(error);
 }
 
 // All-point interpolated average precision of predictions sorted by confidence (true / false
