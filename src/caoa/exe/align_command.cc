@@ -1,6 +1,7 @@
 #include "caoa/exe/align_command.h"
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -42,9 +43,12 @@ const Segmentation* OverSegmentationOf(const ScanNetScene& scene) {
   return covers ? &scene.segmentation : nullptr;
 }
 
-std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(const std::string& path) {
+std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(const std::string& path,
+                                                                   double runner_up_ratio) {
+  CAOA_CHECK_INPUT(runner_up_ratio > 0.0 && std::isfinite(runner_up_ratio), "--runner-up-ratio",
+                   "must be a finite value > 0, got " << runner_up_ratio);
   auto segmenter = std::make_shared<const InstanceSegmenter>(InstanceSegmenter::Load(path));
-  return [segmenter](const ScanNetScene& scene) {
+  return [segmenter, runner_up_ratio](const ScanNetScene& scene) {
     const std::vector<SegmentedInstance> instances =
         segmenter->Segment(scene.mesh.vertices, OverSegmentationOf(scene));
     ScanObjects objects;
@@ -59,6 +63,13 @@ std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(const std::st
       object.instance_id = static_cast<int>(k);
       object.label = "segmenter:" + instance.synset;
       object.candidate_synsets = {instance.synset};
+      constexpr size_t kMaxCategories = 3;
+      for (const auto& [synset, probability] : instance.ranked_synsets) {
+        if (object.candidate_synsets.size() >= kMaxCategories) break;
+        if (synset != instance.synset && probability >= runner_up_ratio * instance.confidence) {
+          object.candidate_synsets.push_back(synset);
+        }
+      }
       object.confidence = instance.confidence;
       object.vertices = instance.vertices;
       objects.objects.push_back(std::move(object));
@@ -104,6 +115,10 @@ int RunAlign(int argc, char** argv) {
   app.add_option("--masks", masks, "instance masks: gt | predicted | segmenter (gt)");
   std::string segmenter = DefaultSegmenterPath();
   app.add_option("--segmenter", segmenter, "--masks segmenter: the model (shipped one by default)");
+  double runner_up_ratio = kDefaultRunnerUpRatio;
+  app.add_option("--runner-up-ratio", runner_up_ratio,
+                 "--masks segmenter: also consider a category whose probability is at least this "
+                 "times the best one's (0.3; above 1: the best category only)");
   app.add_option("--predictions", job.predictions_dir,
                  "--masks predicted: folder of <scan>.txt in the ScanNet instance format");
   app.add_option("--min-confidence", job.min_confidence, "--masks predicted: skip below this");
@@ -135,7 +150,9 @@ int RunAlign(int argc, char** argv) {
   if (quiet) Progress::SetEnabled(false);
   job.scans = ExpandScans(scan_arguments, scan_list);
   job.masks = ParseMaskSource(masks);
-  if (job.masks == MaskSource::kSegmenter) job.segment = LoadSegmenterMasks(segmenter);
+  if (job.masks == MaskSource::kSegmenter) {
+    job.segment = LoadSegmenterMasks(segmenter, runner_up_ratio);
+  }
   job.aligner.method = ParseAlignMethod(method);
   job.aligner.use_completion = !no_completion;
   job.aligner.use_context = !no_context;

@@ -12,14 +12,20 @@ namespace caoa {
 
 // The shipped weights: $CAOA_MODELS when set, else <source tree>/models/caoa.
 std::string DefaultModelsDir();
-// The shipped segmenter: $CAOA_SEGMENTER when set, else <source tree>/models/segmenter/segmenter.json.
+// The shipped segmenter: $CAOA_SEGMENTER when set, else <source
+// tree>/models/segmenter/segmenter.json.
 std::string DefaultSegmenterPath();
 // The scene's over-segmentation when it covers every vertex (a scan folder with segs), else null:
 // what the built-in segmenter is given.
 const Segmentation* OverSegmentationOf(const ScanNetScene& scene);
 // Masks from the built-in segmenter (segment/segment.h) for AlignJobOptions::segment; instances it
-// classifies as "no CAD object" are listed as skipped. Throws InputError for a bad model file.
-std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(const std::string& path);
+// classifies as "no CAD object" are listed as skipped. An instance's candidate synsets are its
+// class and up to two runners-up whose probability is at least `runner_up_ratio` times the
+// class's (the fit of the posed models then decides; > 1 = the class only). Throws InputError
+// for a bad model file.
+constexpr double kDefaultRunnerUpRatio = 0.3;
+std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(
+    const std::string& path, double runner_up_ratio = kDefaultRunnerUpRatio);
 
 struct DemoOptions {
   std::string work_dir = "out/demo";  // World (cached), alignment outputs, score.

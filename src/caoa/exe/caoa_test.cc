@@ -6,9 +6,13 @@
 #include <memory>
 
 #include "caoa/eval/scan2cad_benchmark.h"
+#include "caoa/exe/align_command.h"
 #include "caoa/exe/eval_command.h"
 #include "caoa/io/prediction_csv.h"
 #include "caoa/io/scan2cad.h"
+#include "caoa/io/scannet.h"
+#include "caoa/pipeline/align_job.h"
+#include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -28,7 +32,8 @@ RunResult RunCaoa(const std::string& arguments) {
   if (pipe == nullptr) return result;
   std::array<char, 4096> buffer;
   size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    result.output.append(buffer.data(), n);
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
@@ -61,8 +66,8 @@ class EvalCommand : public ::testing::Test {
       AlignedModel model;
       model.catid_cad = i == 2 ? "04379243" : "03001627";
       model.id_cad = "model" + std::to_string(i);
-      model.world_from_cad = Pose9::FromWxyz(Eigen::Vector3d(i, 0, -i), {1, 0, 0, 0},
-                                             Eigen::Vector3d(0.5, 0.8, 0.5));
+      model.world_from_cad =
+          Pose9::FromWxyz(Eigen::Vector3d(i, 0, -i), {1, 0, 0, 0}, Eigen::Vector3d(0.5, 0.8, 0.5));
       model.center = Eigen::Vector3d(0, 0.1, 0);
       scan.aligned_models.push_back(model);
     }
@@ -130,8 +135,8 @@ TEST(Caoa, RealGroundTruthThroughCsvScoresFullMarks) {
   const RunResult export_run = RunCaoa("gt-to-csv --annotations " + annotations + " --out " +
                                        dir.File("pred") + " --scans scene0000_00,scene0430_00");
   ASSERT_EQ(export_run.exit_code, 0) << export_run.output;
-  const RunResult eval = RunCaoa("eval --annotations " + annotations + " --predictions " +
-                                 dir.File("pred"));
+  const RunResult eval =
+      RunCaoa("eval --annotations " + annotations + " --predictions " + dir.File("pred"));
   EXPECT_EQ(eval.exit_code, 0) << eval.output;
   EXPECT_NE(eval.output.find("2 scans, 52/52 aligned"), std::string::npos) << eval.output;
 }
@@ -159,11 +164,41 @@ TEST(Caoa, DemoAlignsASimulatedSceneWithTheShippedWeights) {
   EXPECT_NE(again.output.find("scene reused"), std::string::npos) << again.output;
 }
 
+// The shipped segmenter's masks: each instance's class first, then up to two runners-up that
+// reach the ratio of its probability; a ratio above 1 keeps the class alone.
+TEST(Caoa, SegmenterMasksOfferRunnerUpCategories) {
+  ScopedTempDir dir;
+  WorldOptions world = NamedWorld("tiny", dir.File("world"));
+  world.num_scenes = 1;
+  world.scan.num_frames = 24;
+  world.room.fixed_object_count = 8;
+  GenerateWorld(world);
+  const std::vector<std::string> scans = ListScanFolders(dir.File("world/scans"));
+  ASSERT_EQ(scans.size(), 1u);
+  const ScanNetScene scene = ReadScanNetScene(scans[0]);
+  const ScanObjects single = LoadSegmenterMasks(DefaultSegmenterPath(), 2.0)(scene);
+  const ScanObjects some = LoadSegmenterMasks(DefaultSegmenterPath(), 0.3)(scene);
+  const ScanObjects many = LoadSegmenterMasks(DefaultSegmenterPath(), 1e-6)(scene);
+  ASSERT_FALSE(single.objects.empty());
+  ASSERT_EQ(single.objects.size(), some.objects.size());
+  ASSERT_EQ(single.objects.size(), many.objects.size());
+  size_t runners_up = 0;
+  for (size_t i = 0; i < single.objects.size(); ++i) {
+    EXPECT_EQ(single.objects[i].vertices, many.objects[i].vertices);
+    ASSERT_EQ(single.objects[i].candidate_synsets.size(), 1u);
+    EXPECT_EQ(some.objects[i].candidate_synsets.front(), single.objects[i].candidate_synsets[0]);
+    EXPECT_LE(some.objects[i].candidate_synsets.size(), many.objects[i].candidate_synsets.size());
+    EXPECT_LE(many.objects[i].candidate_synsets.size(), 3u);
+    runners_up += many.objects[i].candidate_synsets.size() - 1;
+  }
+  EXPECT_GT(runners_up, 0u);
+  EXPECT_THROW(LoadSegmenterMasks(DefaultSegmenterPath(), 0.0), InputError);
+}
+
 TEST(Caoa, AlignRefusesBadInputsWithTheirNames) {
   ScopedTempDir dir;
-  const RunResult no_library =
-      RunCaoa("align --scans " + dir.path() + " --library " + dir.File("nope") + " --out " +
-              dir.File("out"));
+  const RunResult no_library = RunCaoa("align --scans " + dir.path() + " --library " +
+                                       dir.File("nope") + " --out " + dir.File("out"));
   EXPECT_EQ(no_library.exit_code, 2) << no_library.output;
   EXPECT_NE(no_library.output.find("no scan folders"), std::string::npos) << no_library.output;
   WriteTestFile(dir.File("room.ply"), "ply\nformat ascii 1.0\nelement vertex 2\n");

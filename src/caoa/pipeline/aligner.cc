@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "caoa/align/embedding_cache.h"
@@ -340,6 +341,15 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
            ++k) {
         to_pose[i].push_back(ranked[i][k].key);
       }
+      // An object with several candidate categories (a hesitant segmenter) also gets the most
+      // similar model of each category that the top candidates miss, so the fit can choose it.
+      std::set<std::string> categories;
+      for (const std::string& key : to_pose[i]) categories.insert(library.Entry(key).synset);
+      for (const RankedModel& model : ranked[i]) {
+        if (categories.insert(library.Entry(model.key).synset).second) {
+          to_pose[i].push_back(model.key);
+        }
+      }
     }
   } else {
     std::vector<ModelCandidates> by_similarity(work.size());
@@ -411,7 +421,10 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
   result.seconds.alignment = stage.ElapsedSeconds();
 
   // Stage 6: gravity-aware refinement of the network poses, objects in parallel (each call is
-  // independent and deterministic, so the result does not depend on the threads).
+  // independent and deterministic, so the result does not depend on the threads). Every model
+  // gets the full heading search: starting an object's other models from the heading found for
+  // its first one and trying only quarter turns halves this stage but cost 0.6 points (GT masks)
+  // on the val world.
   stage.Restart();
   if (options.method == AlignMethod::kCaoa && options.refine_pose) {
     ParallelFor(static_cast<int>(candidates.size()), RefinementThreads(), [&](int j) {

@@ -408,6 +408,11 @@ std::vector<SegmentedInstance> InstanceSegmenter::Segment(
     instance.vertices = cluster;
     instance.synset = classes_[best];
     instance.confidence = p[best];
+    for (size_t c = 0; c < p.size(); ++c) {
+      if (!classes_[c].empty()) instance.ranked_synsets.emplace_back(classes_[c], p[c]);
+    }
+    std::stable_sort(instance.ranked_synsets.begin(), instance.ranked_synsets.end(),
+                     [](const auto& a, const auto& b) { return a.second > b.second; });
     out.push_back(std::move(instance));
   }
   return out;

@@ -61,6 +61,9 @@ struct SegmentedInstance {
   std::vector<int> vertices;  // Ascending indices into the scan's vertices.
   std::string synset;         // ShapeNet synset of the CAD category; "" = none (no CAD model).
   double confidence = 0.0;    // The classifier's probability of `synset` (or of none).
+  // Every CAD class by falling probability (synset, probability), "none" left out: the runners-up
+  // let `caoa align` consider a second category when the classifier hesitates.
+  std::vector<std::pair<std::string, double>> ranked_synsets;
 };
 
 // Steps 1 and 2: the clusters (each ascending, at least min_cluster_points; clusters ordered by

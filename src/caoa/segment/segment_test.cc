@@ -511,6 +511,21 @@ TEST_F(SimulatedWorldTest, SaveLoadRoundTripsAndSegmentIsDeterministic) {
     EXPECT_TRUE(std::is_sorted(a[i].vertices.begin(), a[i].vertices.end()));
     EXPECT_GE(a[i].confidence, 0.0);
     EXPECT_LE(a[i].confidence, 1.0);
+    // Every CAD class ranked by falling probability, "none" left out; the instance's own class
+    // (when it is not none) comes first with its confidence.
+    EXPECT_EQ(a[i].ranked_synsets, b[i].ranked_synsets);
+    EXPECT_EQ(a[i].ranked_synsets.size(), segmenter_->classes().size() - 1);
+    double total = 0.0;
+    for (size_t k = 0; k < a[i].ranked_synsets.size(); ++k) {
+      EXPECT_FALSE(a[i].ranked_synsets[k].first.empty());
+      if (k > 0) EXPECT_LE(a[i].ranked_synsets[k].second, a[i].ranked_synsets[k - 1].second);
+      total += a[i].ranked_synsets[k].second;
+    }
+    EXPECT_LE(total, 1.0 + 1e-5);
+    if (!a[i].synset.empty()) {
+      EXPECT_EQ(a[i].ranked_synsets.front().first, a[i].synset);
+      EXPECT_EQ(a[i].ranked_synsets.front().second, a[i].confidence);
+    }
   }
   // Instances are disjoint.
   std::set<int> seen;
