@@ -21,6 +21,7 @@
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
 #include "caoa/util/random.h"
+#include "caoa/util/shuffle.h"
 #include "caoa/util/string.h"
 #include "caoa/util/timer.h"
 
@@ -82,9 +83,7 @@ class MixedBatches {
       order_.insert(order_.end(), loaders_[i]->batches_per_epoch(), i);
     }
     Rng rng(DeriveSeed(seed_, "capcm-mix", static_cast<uint64_t>(epoch)));
-    for (size_t i = order_.size(); i > 1; --i) {
-      std::swap(order_[i - 1], order_[rng.UniformInt(0, static_cast<int>(i) - 1)]);
-    }
+    Shuffle(&order_, &rng);
     next_ = 0;
   }
 

@@ -16,6 +16,7 @@
 #include "caoa/io/json.h"
 #include "caoa/util/check.h"
 #include "caoa/util/random.h"
+#include "caoa/util/shuffle.h"
 #include "caoa/util/string.h"
 
 namespace caoa {
@@ -712,9 +713,7 @@ void BatchLoader::StartEpoch(int epoch) {
   order_ = indices_;
   if (options_.shuffle) {
     Rng rng(DeriveSeed(options_.seed, "loader-shuffle", static_cast<uint64_t>(epoch)));
-    for (size_t i = order_.size(); i > 1; --i) {
-      std::swap(order_[i - 1], order_[rng.UniformInt(0, static_cast<int>(i) - 1)]);
-    }
+    Shuffle(&order_, &rng);
   }
   Refill();
 }

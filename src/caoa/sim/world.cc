@@ -12,6 +12,7 @@
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
+#include "caoa/util/shuffle.h"
 #include "caoa/util/timer.h"
 
 namespace caoa {
@@ -49,8 +50,8 @@ void WorldOptions::Check() const {
   CAOA_CHECK_INPUT(num_scenes >= 1 && num_scenes <= 100000, "--scenes", "must be in [1, 100000]");
   CAOA_CHECK_INPUT(first_scene_index >= 0 && first_scene_index + num_scenes <= 10000,
                    "--first-index", "scene indices must stay within 0..9999");
-  CAOA_CHECK_INPUT(cad_split == "train" || cad_split == "test" || cad_split == "all",
-                   "--cad-split", "must be train, test or all");
+  CAOA_CHECK_INPUT(cad_split == "train" || cad_split == "test" || cad_split == "all", "--cad-split",
+                   "must be train, test or all");
   CAOA_CHECK_INPUT(missing_instance_probability >= 0 && missing_instance_probability < 1,
                    "missing_instance_probability", "must be in [0, 1)");
   CAOA_CHECK_INPUT(min_instance_vertices >= 1, "min_instance_vertices", "must be >= 1");
@@ -138,9 +139,7 @@ SimulatedScene SimulateScene(const std::string& scene_id, const std::vector<CadM
   for (int i = 0; i < num_instances; ++i) {
     if (has_group[i]) order.push_back(i);
   }
-  for (size_t i = order.size(); i > 1; --i) {
-    std::swap(order[i - 1], order[rng.UniformInt(0, static_cast<int>(i) - 1)]);
-  }
+  Shuffle(&order, &rng);
   scene.aggregation.scene_id = scene_id;
   std::vector<int> nostuff_index(num_instances, -1);
   int nostuff = 0;

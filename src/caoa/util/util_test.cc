@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <numeric>
 #include <set>
 
 #include "caoa/testing/testing.h"
@@ -7,6 +9,7 @@
 #include "caoa/util/file.h"
 #include "caoa/util/random.h"
 #include "caoa/util/shard.h"
+#include "caoa/util/shuffle.h"
 #include "caoa/util/string.h"
 
 namespace caoa {
@@ -75,6 +78,33 @@ TEST(Random, SameSeedSameNumbers) {
   const double first = fixed.Uniform();
   Rng again(DeriveSeed(2026, "fixture", 3));
   EXPECT_EQ(first, again.Uniform());
+}
+
+TEST(Random, ShuffleIsASeededFisherYatesPermutation) {
+  std::vector<int> values(50);
+  std::iota(values.begin(), values.end(), 0);
+  std::vector<int> a = values, b = values, c = values;
+  Rng rng_a(3), rng_b(3), rng_c(4);
+  Shuffle(&a, &rng_a);
+  Shuffle(&b, &rng_b);
+  Shuffle(&c, &rng_c);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  EXPECT_NE(a, values);
+  EXPECT_TRUE(std::is_permutation(a.begin(), a.end(), values.begin()));
+  // The documented draw order: one UniformInt(0, i - 1) per element from the back, so the
+  // loaders' and the simulator's orders stay what they were before the shuffle was shared.
+  std::vector<int> manual = values;
+  Rng rng_manual(3);
+  for (size_t i = manual.size(); i > 1; --i) {
+    std::swap(manual[i - 1], manual[rng_manual.UniformInt(0, static_cast<int>(i) - 1)]);
+  }
+  EXPECT_EQ(a, manual);
+  std::vector<int> empty, one = {7};
+  Shuffle(&empty, &rng_a);
+  Shuffle(&one, &rng_a);
+  EXPECT_TRUE(empty.empty());
+  EXPECT_EQ(one, std::vector<int>{7});
 }
 
 TEST(Random, NormalHasRightMoments) {
