@@ -3,7 +3,7 @@
 # trained on each completion dataset. For every CAPCM of scripts/table2_study.sh (and the shipped
 # one), a models folder is made that holds that capcm.pt and links every other network to the
 # shipped ones (retrieval, SEM and OCAM stay fixed: they were trained on completions of the
-# shipped CAPCM), then `caoa align` runs on the validation world with ground-truth masks and
+# shipped CAPCM; out/capcm_s2c is the 6-epoch S2C-C + context CAPCM shipped before), then `caoa align` runs on the validation world with ground-truth masks and
 # `caoa eval` scores it exactly like the Scan2CAD benchmark. Writes out/supplementary/<run>/ and
 # docs/completion/supplementary.{md,csv}.
 #
@@ -29,10 +29,12 @@ RUNS=(
   "s2c|$STUDY/s2c/weights.pt|S2C-Completion"
   "snindoor_s2c|$STUDY/snindoor_s2c/weights.pt|SN-Indoor + S2C-C"
   "snindoor_s2c_ctxt|$STUDY/snindoor_s2c_ctxt/weights.pt|SN-Indoor + S2C-C + Ctxt 100"
-  "shipped|$MODELS/capcm.pt|shipped capcm.pt"
+  "s2c_ctxt_6|out/capcm_s2c/weights.pt|S2C-C + Ctxt 100, 6 epochs (shipped before 2026-12-13)"
+  "shipped|$MODELS/capcm.pt|shipped capcm.pt (SN-I + S2C-C + Ctxt 100, 15 + 15 epochs)"
 )
 declare -A PAPER=([pcn]="55.68" [shapenet55]="70.82" [shapenet34]="70.82" [snindoor]="70.78"
-                  [s2c]="71.05" [snindoor_s2c]="-" [snindoor_s2c_ctxt]="77.51" [shipped]="-")
+                  [s2c]="71.05" [snindoor_s2c]="-" [snindoor_s2c_ctxt]="77.51" [s2c_ctxt_6]="-"
+                  [shipped]="77.51")
 
 scans=$OUT/scans.txt
 mkdir -p "$OUT"

@@ -2,7 +2,7 @@
 # Reproduces the weights in models/caoa (and the ablation weights that `caoa benchmark` needs)
 # from nothing but this repository, on the CPU. Every step is seeded; each line is the exact
 # command that produced the committed file (see models/caoa/manifest.json for hashes and metrics).
-# Roughly 3 hours on a 2-core machine. Each training resumes from its checkpoint when rerun.
+# The trainings (CAPCM, retrieval, OCAMs) take about 35 minutes on a 2-core machine. Each training resumes from its checkpoint when rerun.
 #
 # Note: the committed weights were trained on worlds generated at commit 3d4e483. Since commit
 # "simulator keeps every observed instance" the simulator writes an aggregation group for the 22%
@@ -22,34 +22,42 @@ $CAOA simulate --world val --out "$OUT/val"
 # 2. S2C-Completion datasets (1 m context, geometric instance association).
 $CAOA dataset s2c --world "$OUT/train" --out "$OUT/datasets" --name s2c_train --associate
 $CAOA dataset s2c --world "$OUT/val" --out "$OUT/datasets" --name s2c_val --associate
-# 3. CAPCM (6 epochs, batch 8) and its score on the val world's unseen models.
-$CAOA train capcm --data "$OUT/datasets" --name s2c_train --out "$OUT/capcm_s2c" --epochs 6 \
-    --batch-size 8 --threads 2 --val-split test --max-val-samples 64
-$CAOA eval-completion --weights "$OUT/capcm_s2c/weights.pt" --data "$OUT/datasets" \
+# 3. CAPCM, the paper's best configuration: SN-Indoor + S2C-Completion with 1 m context (15
+#    epochs of the mix), then 15 epochs on S2C-Completion alone (cosine schedule), and its score
+#    on the val world's unseen models. The SN-Indoor dataset: docs/datasets.md. One LibTorch
+#    thread: on the 2-core reference machine two threads train 3x slower.
+$CAOA dataset sn-indoor --cad "$OUT/val/shapenet" --out "$OUT/datasets" --views 1 --difficulty medium
+$CAOA train capcm --data "$OUT/datasets" --name snindoor,s2c_train --val-name s2c_train \
+    --out "$OUT/capcm_mix_long" --epochs 15 --batch-size 8 --threads 1 --val-split test \
+    --max-val-samples 64
+$CAOA train capcm --data "$OUT/datasets" --name s2c_train --out "$OUT/capcm_mix_long_ft" \
+    --epochs 15 --batch-size 8 --threads 1 --val-split test --max-val-samples 64 \
+    --schedule cosine --init-weights "$OUT/capcm_mix_long/weights.pt"
+$CAOA eval-completion --weights "$OUT/capcm_mix_long_ft/weights.pt" --data "$OUT/datasets" \
     --name s2c_val --split test
 # 4. SEM on the library's symmetry labels (train split of the models; scored on the test split).
 $CAOA train sem --library "$OUT/val/shapenet" --out "$OUT/sem_run" --epochs 8 --threads 1 \
     --cad-points 1024
 # 5. Retrieval and OCAM on CAPCM's completions of the train world's S2C pairs.
 $CAOA train retrieval --library "$OUT/train/shapenet" --dataset-dir "$OUT/datasets" \
-    --dataset-name s2c_train --out "$OUT/retrieval_run" --epochs 40 --threads 1 \
-    --capcm "$OUT/capcm_s2c/weights.pt"
+    --dataset-name s2c_train --out "$OUT/retrieval_mixft" --epochs 40 --threads 1 \
+    --capcm "$OUT/capcm_mix_long_ft/weights.pt"
 $CAOA train ocam --library "$OUT/train/shapenet" --dataset-dir "$OUT/datasets" \
-    --dataset-name s2c_train --out "$OUT/ocam_full" --epochs 40 --lr 5e-4 --threads 1 \
-    --capcm "$OUT/capcm_s2c/weights.pt" --sem "$OUT/sem_run/sem.ckpt"
+    --dataset-name s2c_train --out "$OUT/ocam_mixft" --epochs 40 --lr 5e-4 --threads 1 \
+    --capcm "$OUT/capcm_mix_long_ft/weights.pt" --sem "$OUT/sem_run/sem.ckpt"
 # Ablations for `caoa benchmark`: OCAM without SEM, and OCAM on the partial points without SEM.
 $CAOA train ocam --library "$OUT/train/shapenet" --dataset-dir "$OUT/datasets" \
-    --dataset-name s2c_train --out "$OUT/ocam_nosem" --epochs 40 --lr 5e-4 --threads 1 \
-    --capcm "$OUT/capcm_s2c/weights.pt"
+    --dataset-name s2c_train --out "$OUT/ocam_mixft_nosem" --epochs 40 --lr 5e-4 --threads 1 \
+    --capcm "$OUT/capcm_mix_long_ft/weights.pt"
 $CAOA train ocam --library "$OUT/train/shapenet" --dataset-dir "$OUT/datasets" \
     --dataset-name s2c_train --out "$OUT/ocam_partial_nosem" --epochs 40 --lr 5e-4 --threads 1 \
     --use-partial
 # 6. The models folder.
-cp "$OUT/capcm_s2c/weights.pt" "$MODELS/capcm.pt"
+cp "$OUT/capcm_mix_long_ft/weights.pt" "$MODELS/capcm.pt"
 $CAOA export-weights --checkpoint "$OUT/sem_run/sem.ckpt" --out "$MODELS/sem.pt"
-$CAOA export-weights --checkpoint "$OUT/retrieval_run/retrieval.ckpt" --out "$MODELS/retrieval.pt"
-$CAOA export-weights --checkpoint "$OUT/ocam_full/ocam.ckpt" --out "$MODELS/ocam.pt"
-$CAOA export-weights --checkpoint "$OUT/ocam_nosem/ocam.ckpt" --out "$MODELS/ocam_no_sem.pt"
+$CAOA export-weights --checkpoint "$OUT/retrieval_mixft/retrieval.ckpt" --out "$MODELS/retrieval.pt"
+$CAOA export-weights --checkpoint "$OUT/ocam_mixft/ocam.ckpt" --out "$MODELS/ocam.pt"
+$CAOA export-weights --checkpoint "$OUT/ocam_mixft_nosem/ocam.ckpt" --out "$MODELS/ocam_no_sem.pt"
 $CAOA export-weights --checkpoint "$OUT/ocam_partial_nosem/ocam.ckpt" \
     --out "$MODELS/ocam_no_completion_no_sem.pt"
 sha256sum "$MODELS"/*.pt

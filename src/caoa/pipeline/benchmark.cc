@@ -1,5 +1,6 @@
 #include "caoa/pipeline/benchmark.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -286,12 +287,18 @@ std::vector<RuntimeRow> MeasureRuntime(const BenchmarkRunOptions& options) {
     RuntimeRow row;
     row.objects = count;
     const RowSpec caoa = {"caoa", AlignMethod::kCaoa, true, true};
-    // Once to warm the embedding caches (library models seen for the first time), then timed.
+    // Once to warm the embedding caches (library models seen for the first time), then the
+    // median of three timed runs (single runs on the 2-core machine vary by up to 40%).
     RunAlignJob(JobFor(local, caoa, true, scans, JoinPaths(world_dir, "align_warmup")));
-    const AlignJobReport caoa_report =
-        RunAlignJob(JobFor(local, caoa, true, scans, JoinPaths(world_dir, "align_caoa")));
-    row.caoa_seconds = caoa_report.alignment_seconds;
-    row.aligned_objects = caoa_report.objects_aligned;
+    std::vector<double> seconds;
+    for (int run = 0; run < 3; ++run) {
+      const AlignJobReport caoa_report =
+          RunAlignJob(JobFor(local, caoa, true, scans, JoinPaths(world_dir, "align_caoa")));
+      seconds.push_back(caoa_report.alignment_seconds);
+      row.aligned_objects = caoa_report.objects_aligned;
+    }
+    std::sort(seconds.begin(), seconds.end());
+    row.caoa_seconds = seconds[1];
     row.segmentation_seconds = NAN;
     if (options.segment) {
       const AlignJobReport segmented =
@@ -407,8 +414,9 @@ BenchmarkReport RunBenchmark(const BenchmarkRunOptions& options_in) {
     }
     md +=
         "\nCAOA (alignment): object/context extraction, CAPCM, retrieval, SEM (cached per CAD "
-        "model after a warm-up run) and OCAM for all objects of the scene, without I/O. The "
-        "paper's figures include segmentation, on a Ryzen 5900X + RTX 3090.\n";
+        "model after a warm-up run), OCAM and the refinement for all objects of the scene, "
+        "without I/O; the median of three runs. FPFH / SHOT: one run each. The paper's figures "
+        "include segmentation, on a Ryzen 5900X + RTX 3090.\n";
   }
   report.markdown_path = JoinPaths(options.docs_dir, "benchmark.md");
   report.csv_path = JoinPaths(options.docs_dir, "benchmark_table1.csv");
