@@ -7,6 +7,11 @@
 # `caoa eval` scores it exactly like the Scan2CAD benchmark. Writes out/supplementary/<run>/ and
 # docs/completion/supplementary.{md,csv}.
 #
+# With CAOA_SUPP_RETRAIN_OCAM=1, each CAPCM gets its own OCAM instead (trained on that CAPCM's
+# completions with the shipped OCAM's command: 40 epochs, SEM from out/sem_run), the paper's
+# protocol; outputs then go to out/supplementary_retrained/ and
+# docs/completion/supplementary_retrained.{md,csv}. Retrieval and SEM stay the shipped ones.
+#
 # Usage: scripts/supplementary_capcm.sh [max scans (0 = all, default)]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +19,10 @@ cd "$(dirname "$0")/.."
 CAOA=./build/caoa
 WORLD=out/val
 STUDY=out/table2
+RETRAIN=${CAOA_SUPP_RETRAIN_OCAM:-0}
 OUT=out/supplementary
+TABLE=supplementary
+if [ "$RETRAIN" = 1 ]; then OUT=out/supplementary_retrained; TABLE=supplementary_retrained; fi
 DOCS=docs/completion
 MODELS=$(pwd)/models/caoa
 MAX_SCANS=${1:-0}
@@ -50,6 +58,14 @@ for run in "${RUNS[@]}"; do
   mkdir -p "$dir/models"
   for file in "$MODELS"/*.pt; do ln -sf "$file" "$dir/models/$(basename "$file")"; done
   ln -sf "$(realpath "$weights")" "$dir/models/capcm.pt"
+  if [ "$RETRAIN" = 1 ] && [ "$name" != shipped ]; then
+    "$CAOA" train ocam --library out/train/shapenet --dataset-dir out/datasets \
+      --dataset-name s2c_train --out "$dir/ocam" --epochs 40 --lr 5e-4 --threads 1 \
+      --capcm "$weights" --sem out/sem_run/sem.ckpt >"$dir/ocam.log" 2>&1
+    rm -f "$dir/models/ocam.pt"
+    "$CAOA" export-weights --checkpoint "$dir/ocam/ocam.ckpt" --out "$dir/models/ocam.pt" \
+      >>"$dir/ocam.log" 2>&1
+  fi
   "$CAOA" align --scan-list "$scans" --library "$WORLD/shapenet" --models "$dir/models" \
     --out "$dir/align" --masks gt --cad-appearances "$WORLD/scan2cad/cad_appearances.json" \
     --cache-dir "$OUT/cache" --threads "$THREADS" --no-render --quiet >"$dir/align.log" 2>&1
@@ -61,8 +77,8 @@ for run in "${RUNS[@]}"; do
 done
 
 mkdir -p "$DOCS"
-md=$DOCS/supplementary.md.tmp
-csv=$DOCS/supplementary.csv.tmp
+md=$DOCS/$TABLE.md.tmp
+csv=$DOCS/$TABLE.csv.tmp
 {
   echo "| CAPCM trained on | class avg % (ours) | instance avg % (ours) | class avg % (paper) |"
   echo "|---|---|---|---|"
@@ -80,6 +96,6 @@ for run in "${RUNS[@]}"; do
   printf '| %s | %s | %s | %s |\n' "$label" "$class" "$instance" "${PAPER[$name]}" >>"$md"
   echo "$name,\"$label\",$class,$instance,${PAPER[$name]}" >>"$csv"
 done
-mv "$md" "$DOCS/supplementary.md"
-mv "$csv" "$DOCS/supplementary.csv"
-echo "wrote $DOCS/supplementary.md ($(wc -l <"$scans") scans of $WORLD, ground-truth masks)"
+mv "$md" "$DOCS/$TABLE.md"
+mv "$csv" "$DOCS/$TABLE.csv"
+echo "wrote $DOCS/$TABLE.md ($(wc -l <"$scans") scans of $WORLD, ground-truth masks)"

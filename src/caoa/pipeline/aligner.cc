@@ -373,10 +373,16 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
       candidate.object = i;
       candidate.key = key;
       candidate.cad = library.SurfacePoints(key, options.cad_points);
+      // A model whose descriptor came from the on-disk cache may have become unreadable since.
+      if (candidate.cad == nullptr) continue;
       for (const RankedModel& model : ranked[i]) {
         if (model.key == key) candidate.similarity = model.similarity;
       }
       candidates.push_back(candidate);
+    }
+    if (candidates.empty() || candidates.back().object != i) {
+      skip(*work[i].object, "no readable CAD model of its category in the library");
+      work[i].failed = true;
     }
   }
   result.seconds.retrieval = stage.ElapsedSeconds();
