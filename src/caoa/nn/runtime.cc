@@ -7,7 +7,8 @@
 #include <chrono>
 #include <climits>
 #include <cstdlib>
-#include <thread>
+
+#include "caoa/util/parallel.h"
 
 namespace caoa {
 
@@ -29,8 +30,7 @@ void KeepTensorBlocksInTheHeap() {
 
 void ConfigureTorchThreads(int num_threads) {
   KeepTensorBlocksInTheHeap();
-  if (num_threads <= 0) num_threads = static_cast<int>(std::thread::hardware_concurrency());
-  torch::set_num_threads(std::max(1, num_threads));
+  torch::set_num_threads(ResolveThreadCount(num_threads));
 }
 
 namespace {

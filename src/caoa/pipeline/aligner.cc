@@ -4,7 +4,6 @@
 #include <cmath>
 #include <optional>
 #include <set>
-#include <thread>
 
 #include "caoa/align/embedding_cache.h"
 #include "caoa/align/ocam.h"
@@ -231,11 +230,6 @@ struct SceneAligner::Impl {
     return pool;
   }
 
-  int RefinementThreads() const {
-    return options.num_threads > 0 ? options.num_threads
-                                   : static_cast<int>(std::thread::hardware_concurrency());
-  }
-
   SceneAlignment Align(const std::string& scan_id, const Points& scan_points,
                        const ScanObjects& objects, std::vector<std::string> candidate_models);
 };
@@ -433,14 +427,15 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
   // on the val world.
   stage.Restart();
   if (options.method == AlignMethod::kCaoa && options.refine_pose) {
-    ParallelFor(static_cast<int>(candidates.size()), RefinementThreads(), [&](int j) {
-      PoseCandidate& candidate = candidates[j];
-      const ObjectWork& item = work[candidate.object];
-      const RefinedPose refined = RefinePoseUpright(item.points, item.completed, *candidate.cad,
-                                                    candidate.pose, options.refinement);
-      candidate.pose = refined.pose;
-      candidate.refinement_score = refined.score;
-    });
+    ParallelFor(
+        static_cast<int>(candidates.size()), ResolveThreadCount(options.num_threads), [&](int j) {
+          PoseCandidate& candidate = candidates[j];
+          const ObjectWork& item = work[candidate.object];
+          const RefinedPose refined = RefinePoseUpright(item.points, item.completed, *candidate.cad,
+                                                        candidate.pose, options.refinement);
+          candidate.pose = refined.pose;
+          candidate.refinement_score = refined.score;
+        });
   }
   // With several candidates per object, the fit decides (jointly under the counts).
   std::vector<const PoseCandidate*> chosen(work.size(), nullptr);

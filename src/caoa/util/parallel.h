@@ -7,10 +7,19 @@
 // pragma is ignored and the loop runs on the calling thread, with the same results.
 #pragma once
 
+#include <algorithm>
 #include <exception>
 #include <mutex>
+#include <thread>
 
 namespace caoa {
+
+// A thread-count option resolved: 0 (or less) means all cores; the result is at least 1
+// (hardware_concurrency may report 0).
+inline int ResolveThreadCount(int requested) {
+  if (requested <= 0) requested = static_cast<int>(std::thread::hardware_concurrency());
+  return std::max(1, requested);
+}
 
 // Runs body(k) for k in [0, n) on `threads` threads (dynamic schedule); the first exception is
 // rethrown after the loop. Bodies must not depend on the order in which k are visited.
