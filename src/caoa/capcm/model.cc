@@ -6,6 +6,7 @@
 #include "caoa/capcm/model_internal.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
+#include "caoa/util/parallel.h"
 #include "caoa/util/random.h"
 
 namespace caoa {
@@ -207,32 +208,17 @@ Points CapcmModel::Complete(const Points& object, const Points& context) const {
   return CompleteBatch({CompletionInput{object, context}}).front();
 }
 
-std::vector<Points> CapcmModel::CompleteBatch(const std::vector<CompletionInput>& inputs) const {
-  // Network calls of at most kMaxInferenceBatch objects: the per-object cost is flat up to 8
-  // objects and grows beyond (batch 32 is 3x slower per object on the 2-core reference machine:
-  // the upsampling stage's tensors outgrow the caches and the allocator's retained blocks).
-  constexpr size_t kMaxInferenceBatch = 8;
-  if (inputs.size() > kMaxInferenceBatch) {
-    std::vector<Points> result;
-    result.reserve(inputs.size());
-    for (size_t start = 0; start < inputs.size(); start += kMaxInferenceBatch) {
-      const std::vector<CompletionInput> chunk(
-          inputs.begin() + start,
-          inputs.begin() + std::min(inputs.size(), start + kMaxInferenceBatch));
-      for (Points& points : CompleteBatch(chunk)) result.push_back(std::move(points));
-    }
-    return result;
-  }
+namespace {
+
+// One network call on at most a few objects; the network must be in evaluation mode.
+std::vector<Points> CompleteChunk(CapcmNet net, const CapcmNetworkOptions& options,
+                                  const std::vector<CompletionInput>& inputs) {
   std::vector<Vector3f> centers;
-  const torch::Tensor tensor = MakeInputTensor(options(), inputs, &centers);
+  const torch::Tensor tensor = MakeInputTensor(options, inputs, &centers);
   // InferenceMode, stricter than NoGradGuard: no version counters or autograd metadata on the
   // intermediate tensors (the outputs are copied into Points before the guard ends).
   c10::InferenceMode inference;
-  CapcmNet net = impl_->net;
-  const bool was_training = net->is_training();
-  net->eval();
   const torch::Tensor completed = net->forward(tensor).FineInInputFrame().contiguous();
-  if (was_training) net->train();
   const int64_t count = completed.size(1);
   const float* data = completed.data_ptr<float>();
   std::vector<Points> result(inputs.size());
@@ -242,6 +228,45 @@ std::vector<Points> CapcmModel::CompleteBatch(const std::vector<CompletionInput>
       const float* p = data + (i * count + j) * 3;
       result[i][j] = Vector3f(p[0], p[1], p[2]) + centers[i];
     }
+  }
+  return result;
+}
+
+}  // namespace
+
+std::vector<Points> CapcmModel::CompleteBatch(const std::vector<CompletionInput>& inputs) const {
+  if (inputs.empty()) return {};
+  // Network calls of at most kMaxInferenceBatch objects: the per-object cost is flat up to 8
+  // objects and grows beyond (batch 32 is 3x slower per object on the 2-core reference machine:
+  // the upsampling stage's tensors outgrow the caches and the allocator's retained blocks).
+  constexpr size_t kMaxInferenceBatch = 8;
+  std::vector<std::vector<CompletionInput>> chunks;
+  const size_t num_chunks = (inputs.size() + kMaxInferenceBatch - 1) / kMaxInferenceBatch;
+  // Equal chunks (20 objects: 7 + 7 + 6, not 8 + 8 + 4), so parallel chunks end together.
+  for (size_t c = 0; c < num_chunks; ++c) {
+    const size_t begin = inputs.size() * c / num_chunks, end = inputs.size() * (c + 1) / num_chunks;
+    chunks.emplace_back(inputs.begin() + begin, inputs.begin() + end);
+  }
+  CapcmNet net = impl_->net;
+  const bool was_training = net->is_training();
+  net->eval();
+  // Chunks in parallel, one LibTorch thread each (LibTorch runs an operator on the calling thread
+  // inside an OpenMP region): on the 2-core reference machine two concurrent chunks take about
+  // the time of one, where two intra-operator threads on one chunk gain nothing.
+  std::vector<std::vector<Points>> completed(chunks.size());
+  try {
+    ParallelFor(static_cast<int>(chunks.size()),
+                std::min<int>(static_cast<int>(chunks.size()), torch::get_num_threads()),
+                [&](int c) { completed[c] = CompleteChunk(net, options(), chunks[c]); });
+  } catch (...) {
+    if (was_training) net->train();
+    throw;
+  }
+  if (was_training) net->train();
+  std::vector<Points> result;
+  result.reserve(inputs.size());
+  for (std::vector<Points>& chunk : completed) {
+    for (Points& points : chunk) result.push_back(std::move(points));
   }
   return result;
 }

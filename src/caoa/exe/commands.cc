@@ -74,6 +74,7 @@ int RunVersion(int argc, char** argv) {
   std::printf("libtorch %s, %d threads\n", info.torch_version.c_str(), info.num_threads);
   std::printf("blas %s (%s)\n", info.blas_library.empty() ? "not found" : info.blas_library.c_str(),
               info.uses_openblas ? "OpenBLAS" : "NOT OpenBLAS: install libopenblas0-pthread");
+  if (info.blas_threads > 0) std::printf("blas threads %d\n", info.blas_threads);
   if (measure) std::printf("matmul 1024^3 float: %.1f GFLOP/s\n", info.matmul_gflops);
   return info.uses_openblas ? 0 : 1;
 }

@@ -73,6 +73,47 @@ void KdTree::NearestAll(const Points& queries, std::vector<int>* indices,
   }
 }
 
+namespace {
+// One nearest neighbour closer than a bound: nanoflann's result-set interface with the bound as
+// the initial worst distance, so the search never descends farther.
+class BoundedNearestResult {
+ public:
+  explicit BoundedNearestResult(float squared_bound) : distance_(squared_bound) {}
+  float worstDist() const { return distance_; }
+  bool full() const { return true; }
+  bool addPoint(float distance, size_t index) {
+    if (distance < distance_) {
+      distance_ = distance;
+      index_ = static_cast<int>(index);
+    }
+    return true;
+  }
+  int index() const { return index_; }
+  float distance() const { return distance_; }
+
+ private:
+  float distance_;
+  int index_ = -1;
+};
+}  // namespace
+
+void KdTree::NearestAllWithin(const Points& queries, float max_distance, std::vector<int>* indices,
+                              std::vector<float>* squared_distances) const {
+  CAOA_CHECK(max_distance > 0.0f) << "NearestAllWithin: max distance " << max_distance;
+  const size_t n = queries.size();
+  if (indices) indices->assign(n, -1);
+  if (squared_distances) squared_distances->assign(n, std::numeric_limits<float>::infinity());
+  if (!impl_->tree) return;
+  const nanoflann::SearchParams params;
+  for (size_t i = 0; i < n; ++i) {
+    BoundedNearestResult result(max_distance * max_distance);
+    impl_->tree->findNeighbors(result, queries[i].data(), params);
+    if (result.index() < 0) continue;
+    if (indices) (*indices)[i] = result.index();
+    if (squared_distances) (*squared_distances)[i] = result.distance();
+  }
+}
+
 std::vector<int> KdTree::KNearest(const Vector3f& query, int k,
                                   std::vector<float>* squared_distances) const {
   CAOA_CHECK(k >= 0) << "negative k";

@@ -25,6 +25,11 @@ class KdTree {
   // Nearest neighbour of every query (OpenMP-parallel). Either output may be null.
   void NearestAll(const Points& queries, std::vector<int>* indices,
                   std::vector<float>* squared_distances) const;
+  // Only neighbours closer than `max_distance`: -1 and infinity where there is none. The same
+  // nearest point as NearestAll where one is that close, found faster because the search prunes
+  // every branch beyond the distance (a trimmed ICP needs nothing farther).
+  void NearestAllWithin(const Points& queries, float max_distance, std::vector<int>* indices,
+                        std::vector<float>* squared_distances) const;
   // The k closest points, closest first.
   std::vector<int> KNearest(const Vector3f& query, int k,
                             std::vector<float>* squared_distances = nullptr) const;

@@ -1,9 +1,11 @@
 #include "caoa/nn/runtime.h"
 
+#include <dlfcn.h>
 #include <link.h>
 #include <malloc.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <climits>
 #include <cstdlib>
@@ -18,19 +20,47 @@ namespace {
 // intermediate tensor of a few MB costs page faults on each forward pass. Keeping such blocks in
 // the heap made one CAPCM inference 5x faster (40 -> 7.3 ms, caoa_bench_capcm, one thread); the
 // trim threshold keeps up to 256 MiB of freed memory for reuse instead of returning it at once.
+//
+// One arena for all threads: glibc gives each new thread its own arena, whose heaps are at most
+// 64 MiB and do not keep large blocks the way the main arena does, so network calls from worker
+// threads (CAPCM's parallel chunks) paid the page faults again: 24 completions took 0.20 s on two
+// threads instead of 0.12 s (caoa_bench_pipeline BM_AlignScene).
 void KeepTensorBlocksInTheHeap() {
   static const bool configured = [] {
     mallopt(M_MMAP_THRESHOLD, 64 << 20);
     mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    mallopt(M_ARENA_MAX, 1);
     return true;
   }();
   (void)configured;
 }
+
+using BlasThreadsSetter = void (*)(int);
+using BlasThreadsGetter = int (*)();
+
+BlasThreadsSetter OpenBlasSetter() {
+  return reinterpret_cast<BlasThreadsSetter>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+}
 }  // namespace
+
+int BlasThreadsFor(int torch_threads, int cores) {
+  return std::max(1, std::max(1, cores) / std::max(1, torch_threads));
+}
 
 void ConfigureTorchThreads(int num_threads) {
   KeepTensorBlocksInTheHeap();
-  torch::set_num_threads(ResolveThreadCount(num_threads));
+  const int threads = ResolveThreadCount(num_threads);
+  torch::set_num_threads(threads);
+  // OpenBLAS keeps a thread pool of its own (all cores by default) under LibTorch's OpenMP
+  // threads; the two multiply. On the 2-core reference machine, 2 x 2 threads made a CAPCM
+  // training step 2.4x slower (312 ms, against 127 ms for 2 x 1 and 132 ms for 1 x 2;
+  // caoa_bench_capcm BM_TrainingStep/8). So the BLAS gets the cores LibTorch leaves, at least
+  // one, unless the user chose with OPENBLAS_NUM_THREADS.
+  if (std::getenv("OPENBLAS_NUM_THREADS") == nullptr) {
+    if (const BlasThreadsSetter set = OpenBlasSetter()) {
+      set(BlasThreadsFor(threads, ResolveThreadCount(0)));
+    }
+  }
 }
 
 namespace {
@@ -50,6 +80,10 @@ TorchRuntimeInfo ProbeTorchRuntime(bool measure) {
   TorchRuntimeInfo info;
   info.torch_version = TORCH_VERSION;
   info.num_threads = torch::get_num_threads();
+  if (const auto get =
+          reinterpret_cast<BlasThreadsGetter>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"))) {
+    info.blas_threads = get();
+  }
   // Run a product first so that a lazily loaded BLAS is mapped.
   const torch::Tensor a = torch::rand({64, 64});
   (void)torch::mm(a, a).sum().item<float>();

@@ -409,11 +409,17 @@ TEST(PoseRefinementTest, RecoversTheHeadingOfAnUprightObjectFromAWrongGuess) {
   Pose9 guess = truth;
   guess.rotation = Eigen::Quaterniond(UprightRotation(1.9 + M_PI / 2));  // 90 degrees off.
   guess.translation += Eigen::Vector3d(0.08, -0.05, 0.0);
+  // The default coarse-to-fine search and the search at full resolution both find it.
+  PoseRefinementOptions full_search;
+  full_search.search_points = 0;
+  for (const PoseRefinementOptions& options : {PoseRefinementOptions(), full_search}) {
+    const RefinedPose refined = RefinePoseUpright(observed, full, cad, guess, options);
+    EXPECT_LT(RotationErrorDegrees(refined.pose.rotation, truth.rotation), 5.0);
+    EXPECT_LT((refined.pose.translation - truth.translation).norm(), 0.03);
+    EXPECT_LT(refined.score, refined.network_score);
+    EXPECT_EQ(refined.pose.scale, truth.scale);
+  }
   const RefinedPose refined = RefinePoseUpright(observed, full, cad, guess);
-  EXPECT_LT(RotationErrorDegrees(refined.pose.rotation, truth.rotation), 5.0);
-  EXPECT_LT((refined.pose.translation - truth.translation).norm(), 0.03);
-  EXPECT_LT(refined.score, refined.network_score);
-  EXPECT_EQ(refined.pose.scale, truth.scale);
   // Deterministic, and bad inputs are refused.
   const RefinedPose again = RefinePoseUpright(observed, full, cad, guess);
   EXPECT_EQ(again.pose.translation, refined.pose.translation);
@@ -422,6 +428,12 @@ TEST(PoseRefinementTest, RecoversTheHeadingOfAnUprightObjectFromAWrongGuess) {
   flat.scale.z() = 0.0;
   EXPECT_THROW(RefinePoseUpright(observed, full, cad, flat), Error);
   EXPECT_NEAR(HeadingOf(UprightRotation(0.7)), 0.7, 1e-9);
+  PoseRefinementOptions no_finalists;
+  no_finalists.search_finalists = 0;
+  EXPECT_THROW(RefinePoseUpright(observed, full, cad, guess, no_finalists), Error);
+  PoseRefinementOptions tiny_search;
+  tiny_search.search_points = 8;
+  EXPECT_THROW(RefinePoseUpright(observed, full, cad, guess, tiny_search), Error);
 }
 
 }  // namespace

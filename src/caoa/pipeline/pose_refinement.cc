@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "caoa/geometry/knn.h"
 #include "caoa/util/check.h"
@@ -12,6 +13,8 @@ void PoseRefinementOptions::Check() const {
   CAOA_CHECK(yaw_candidates >= 0 && yaw_candidates <= 360) << "yaw candidates " << yaw_candidates;
   CAOA_CHECK(candidate_iterations >= 0 && final_iterations >= 0) << "ICP iterations";
   CAOA_CHECK(max_points >= 16) << "max points " << max_points;
+  CAOA_CHECK(search_points == 0 || search_points >= 16) << "search points " << search_points;
+  CAOA_CHECK(search_finalists >= 1) << "search finalists " << search_finalists;
   CAOA_CHECK(trim_distance_m > 0.0f) << "trim distance " << trim_distance_m;
   CAOA_CHECK(completion_weight >= 0.0f) << "completion weight " << completion_weight;
 }
@@ -51,64 +54,69 @@ struct Hypothesis {
 class UprightFitter {
  public:
   UprightFitter(const Points& observed, const Points& completed, const Points& cad,
-                const Eigen::Vector3d& scale, const PoseRefinementOptions& options)
-      : observed_(Subsample(observed, options.max_points)),
-        completion_tree_(Subsample(completed, options.max_points)),
-        options_(options) {
-    for (const Vector3f& c : Subsample(cad, options.max_points)) {
-      scaled_cad_.push_back((scale.cast<float>().array() * c.array()).matrix());
-    }
-  }
+                const Eigen::Vector3d& scale, int max_points, const PoseRefinementOptions& options)
+      : observed_(Subsample(observed, max_points)),
+        completion_tree_(Subsample(completed, max_points)),
+        scaled_cad_tree_(ScaledPoints(Subsample(cad, max_points), scale)),
+        options_(options) {}
 
-  Points Posed(const Hypothesis& h) const {
-    const Eigen::Matrix3f rotation = UprightRotation(h.yaw).cast<float>();
-    const Vector3f t = h.translation.cast<float>();
-    Points posed;
-    posed.reserve(scaled_cad_.size());
-    for (const Vector3f& c : scaled_cad_) posed.push_back(rotation * c + t);
-    return posed;
+  // `iterations` ICP steps, then the score of the result.
+  double Fit(Hypothesis* h, int iterations) const {
+    for (int i = 0; i < iterations; ++i) Evaluate(h, true);
+    return Evaluate(h, false);
   }
 
   // Trimmed score of a hypothesis; optionally one ICP step that updates it.
+  //
+  // The observed -> model distances are found in the model's own (scaled CAD) frame: the observed
+  // points are moved by the inverse of the hypothesis, a rigid motion that keeps distances, so one
+  // k-d tree of the model serves every hypothesis and iteration (building a tree of the posed
+  // model for each evaluation was a third of this function's time), and the searches stop at the
+  // trim distance, beyond which every distance counts the same.
   double Evaluate(Hypothesis* h, bool step) const {
-    const Points posed = Posed(*h);
-    const KdTree posed_tree(posed);
+    const Eigen::Matrix3f rotation = UprightRotation(h->yaw).cast<float>();
+    const Vector3f t = h->translation.cast<float>();
+    const Points& cad = scaled_cad_tree_.points();
     const float trim = options_.trim_distance_m;
-    std::vector<int> nearest;
-    std::vector<float> d2;
-    posed_tree.NearestAll(observed_, &nearest, &d2);
-    // Pairs (moving point on the model, fixed target), with weights.
-    std::vector<Vector3f> from, to;
-    std::vector<float> weight;
+    from_.clear();
+    to_.clear();
+    weight_.clear();
+    local_.resize(observed_.size());
+    for (size_t i = 0; i < observed_.size(); ++i) {
+      local_[i] = rotation.transpose() * (observed_[i] - t);
+    }
+    scaled_cad_tree_.NearestAllWithin(local_, trim, &nearest_, &d2_);
     double observed_term = 0.0;
     for (size_t i = 0; i < observed_.size(); ++i) {
-      const float d = std::sqrt(d2[i]);
+      const float d = std::sqrt(d2_[i]);
       observed_term += std::min(d, trim);
       if (d < trim) {
-        from.push_back(posed[nearest[i]]);
-        to.push_back(observed_[i]);
-        weight.push_back(1.0f);
+        from_.push_back(rotation * cad[nearest_[i]] + t);
+        to_.push_back(observed_[i]);
+        weight_.push_back(1.0f);
       }
     }
     observed_term /= std::max<size_t>(1, observed_.size());
     double completion_term = 0.0;
     if (completion_tree_.size() > 0 && options_.completion_weight > 0.0f) {
-      completion_tree_.NearestAll(posed, &nearest, &d2);
+      posed_.resize(cad.size());
+      for (size_t j = 0; j < cad.size(); ++j) posed_[j] = rotation * cad[j] + t;
+      completion_tree_.NearestAllWithin(posed_, trim, &nearest_, &d2_);
       const float w = options_.completion_weight *
-                      static_cast<float>(observed_.size()) / static_cast<float>(posed.size());
-      for (size_t j = 0; j < posed.size(); ++j) {
-        const float d = std::sqrt(d2[j]);
+                      static_cast<float>(observed_.size()) / static_cast<float>(posed_.size());
+      for (size_t j = 0; j < posed_.size(); ++j) {
+        const float d = std::sqrt(d2_[j]);
         completion_term += std::min(d, trim);
         if (d < trim) {
-          from.push_back(posed[j]);
-          to.push_back(completion_tree_.points()[nearest[j]]);
-          weight.push_back(w);
+          from_.push_back(posed_[j]);
+          to_.push_back(completion_tree_.points()[nearest_[j]]);
+          weight_.push_back(w);
         }
       }
-      completion_term /= std::max<size_t>(1, posed.size());
+      completion_term /= std::max<size_t>(1, posed_.size());
     }
     const double score = observed_term + options_.completion_weight * completion_term;
-    if (step && from.size() >= 3) Step(from, to, weight, h);
+    if (step && from_.size() >= 3) Step(from_, to_, weight_, h);
     return score;
   }
 
@@ -139,10 +147,23 @@ class UprightFitter {
     h->translation = turn * (h->translation - from_mean) + to_mean;
   }
 
+  static Points ScaledPoints(const Points& points, const Eigen::Vector3d& scale) {
+    Points out;
+    out.reserve(points.size());
+    for (const Vector3f& p : points) out.push_back((scale.cast<float>().array() * p.array()).matrix());
+    return out;
+  }
+
   Points observed_;
   KdTree completion_tree_;
-  Points scaled_cad_;
+  KdTree scaled_cad_tree_;  // The model's points scaled, in the CAD frame.
   const PoseRefinementOptions& options_;
+  // Scratch buffers reused by every evaluation (one fitter serves one thread).
+  mutable Points local_, posed_;
+  mutable std::vector<Vector3f> from_, to_;
+  mutable std::vector<float> weight_;
+  mutable std::vector<int> nearest_;
+  mutable std::vector<float> d2_;
 };
 
 }  // namespace
@@ -152,7 +173,13 @@ RefinedPose RefinePoseUpright(const Points& observed, const Points& completed, c
   options.Check();
   CAOA_CHECK(!observed.empty() && !cad.empty()) << "pose refinement needs object and CAD points";
   CAOA_CHECK((initial.scale.array() > 0.0).all()) << "pose refinement needs a positive scale";
-  const UprightFitter fitter(observed, completed, cad, initial.scale, options);
+  const UprightFitter fitter(observed, completed, cad, initial.scale, options.max_points, options);
+  const int search_points = options.search_points > 0 ? options.search_points : options.max_points;
+  std::optional<UprightFitter> coarse;
+  if (search_points != options.max_points) {
+    coarse.emplace(observed, completed, cad, initial.scale, search_points, options);
+  }
+  const UprightFitter& searcher = coarse ? *coarse : fitter;
 
   // The network's heading first, then evenly spaced ones from it. The translation of each
   // hypothesis keeps the network's model centre in place while the model turns.
@@ -166,17 +193,22 @@ RefinedPose RefinePoseUpright(const Points& observed, const Points& completed, c
     h.translation = center;
     hypotheses.push_back(h);
   }
-  for (Hypothesis& h : hypotheses) {
-    for (int i = 0; i < options.candidate_iterations; ++i) fitter.Evaluate(&h, true);
-    h.score = fitter.Evaluate(&h, false);
-  }
+  for (Hypothesis& h : hypotheses) h.score = searcher.Fit(&h, options.candidate_iterations);
   RefinedPose result;
-  result.network_score = hypotheses[0].score;
-  Hypothesis best = *std::min_element(
-      hypotheses.begin(), hypotheses.end(),
-      [](const Hypothesis& a, const Hypothesis& b) { return a.score < b.score; });
-  for (int i = 0; i < options.final_iterations; ++i) fitter.Evaluate(&best, true);
-  best.score = fitter.Evaluate(&best, false);
+  // Scored by the full-resolution fitter, like the returned pose, so the two compare.
+  Hypothesis network = hypotheses[0];
+  result.network_score = coarse ? fitter.Fit(&network, 0) : network.score;
+  const auto by_score = [](const Hypothesis& a, const Hypothesis& b) { return a.score < b.score; };
+  if (coarse) {
+    // The coarse search's best few are fitted and scored again at full resolution.
+    const size_t finalists = std::min<size_t>(hypotheses.size(), options.search_finalists);
+    std::partial_sort(hypotheses.begin(), hypotheses.begin() + finalists, hypotheses.end(),
+                      by_score);
+    hypotheses.resize(finalists);
+    for (Hypothesis& h : hypotheses) h.score = fitter.Fit(&h, options.candidate_iterations);
+  }
+  Hypothesis best = *std::min_element(hypotheses.begin(), hypotheses.end(), by_score);
+  best.score = fitter.Fit(&best, options.final_iterations);
   result.score = best.score;
   result.pose.translation = best.translation;
   result.pose.rotation = Eigen::Quaterniond(UprightRotation(best.yaw)).normalized();

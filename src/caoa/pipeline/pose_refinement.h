@@ -9,7 +9,9 @@
 //   observed points -> posed CAD surface      (the scan must lie on the model), plus
 //   posed CAD surface -> completed points     (the model must not stick out of the completion;
 //                                               only when a completion is given).
-// The best-scoring heading is polished further and returned. Everything is deterministic.
+// The search runs on fewer points (search_points); its best few headings are fitted and scored
+// again with all points, and the best of them is polished further and returned. Everything is
+// deterministic.
 #pragma once
 
 #include "caoa/geometry/pose.h"
@@ -22,6 +24,12 @@ struct PoseRefinementOptions {
   int candidate_iterations = 3;  // ICP iterations per candidate before scoring.
   int final_iterations = 10;     // ICP iterations of the best candidate.
   int max_points = 384;          // Per point set (deterministic subsampling).
+  // Per point set during the heading search (0 = max_points). The search was four fifths of the
+  // work; with 128 points and the best `search_finalists` headings fitted and scored again with
+  // max_points the refinement is 1.8x faster at the same accuracy on the val world (GT masks
+  // 93.43% vs 93.74%, segmenter masks 74.34% vs 73.54%; docs/end-to-end.md, "Runtime").
+  int search_points = 128;
+  int search_finalists = 3;
   // Distances are clipped here (metres) so that clutter inside a mask and unobserved parts do not
   // dominate; pairs beyond it do not pull the ICP.
   float trim_distance_m = 0.15f;
