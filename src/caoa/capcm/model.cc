@@ -236,13 +236,16 @@ std::vector<Points> CompleteChunk(CapcmNet net, const CapcmNetworkOptions& optio
 
 std::vector<Points> CapcmModel::CompleteBatch(const std::vector<CompletionInput>& inputs) const {
   if (inputs.empty()) return {};
-  // Network calls of at most kMaxInferenceBatch objects: the per-object cost is flat up to 8
-  // objects and grows beyond (batch 32 is 3x slower per object on the 2-core reference machine:
-  // the upsampling stage's tensors outgrow the caches and the allocator's retained blocks).
+  // Network calls of at most kMaxInferenceBatch objects: larger batches are no faster per object
+  // with one thread (8.7 ms at 8, 8.2 ms at 32 on the 2-core reference machine) and need about
+  // 100 MB more memory at 32; with more threads, chunks run side by side instead.
   constexpr size_t kMaxInferenceBatch = 8;
+  const size_t threads = static_cast<size_t>(std::max(1, torch::get_num_threads()));
+  // Equal chunks, as many as a multiple of the threads, so parallel chunks end together (24
+  // objects on 2 threads: 4 x 6, not 3 x 8 with one thread idle for the third chunk).
+  size_t num_chunks = (inputs.size() + kMaxInferenceBatch - 1) / kMaxInferenceBatch;
+  if (num_chunks > 1) num_chunks = std::min(inputs.size(), (num_chunks + threads - 1) / threads * threads);
   std::vector<std::vector<CompletionInput>> chunks;
-  const size_t num_chunks = (inputs.size() + kMaxInferenceBatch - 1) / kMaxInferenceBatch;
-  // Equal chunks (20 objects: 7 + 7 + 6, not 8 + 8 + 4), so parallel chunks end together.
   for (size_t c = 0; c < num_chunks; ++c) {
     const size_t begin = inputs.size() * c / num_chunks, end = inputs.size() * (c + 1) / num_chunks;
     chunks.emplace_back(inputs.begin() + begin, inputs.begin() + end);
@@ -256,7 +259,7 @@ std::vector<Points> CapcmModel::CompleteBatch(const std::vector<CompletionInput>
   std::vector<std::vector<Points>> completed(chunks.size());
   try {
     ParallelFor(static_cast<int>(chunks.size()),
-                std::min<int>(static_cast<int>(chunks.size()), torch::get_num_threads()),
+                static_cast<int>(std::min(chunks.size(), threads)),
                 [&](int c) { completed[c] = CompleteChunk(net, options(), chunks[c]); });
   } catch (...) {
     if (was_training) net->train();
