@@ -21,6 +21,8 @@ CONFIGS=(
   "no_completion|--no-completion --no-sem|CAOA (No Completion)"
   "capcm|--no-sem|CAOA (w/ CAPCM)"
   "capcm_sem||CAOA (w/ CAPCM+SEM)"
+  "no_completion_raw|--no-completion --no-sem --no-refine|CAOA (No Completion), no refinement"
+  "capcm_raw|--no-sem --no-refine|CAOA (w/ CAPCM), no refinement"
 )
 
 percent() {  # field of a caoa eval JSON, as percent
@@ -59,10 +61,10 @@ mkdir -p "$DOCS"
 md=$DOCS/completion_vs_views.md.tmp
 csv=$DOCS/completion_vs_views.csv.tmp
 {
-  echo "| frames per scan | scan vertices (median) | No Completion | w/ CAPCM | w/ CAPCM+SEM | completion adds |"
-  echo "|---:|---:|---:|---:|---:|---:|"
+  echo "| frames per scan | scan vertices (median) | No Completion | w/ CAPCM | w/ CAPCM+SEM | completion adds | No Completion, OCAM only | w/ CAPCM, OCAM only |"
+  echo "|---:|---:|---:|---:|---:|---:|---:|---:|"
 } >"$md"
-echo "frames,median_vertices,no_completion,capcm,capcm_sem,completion_gain" >"$csv"
+echo "frames,median_vertices,no_completion,capcm,capcm_sem,completion_gain,no_completion_no_refinement,capcm_no_refinement" >"$csv"
 for frames in "${FRAMES[@]}"; do
   world=$OUT/$frames/world
   vertices=$(for ply in "$world"/scans/*/*_vh_clean_2.ply; do
@@ -72,8 +74,10 @@ for frames in "${FRAMES[@]}"; do
   capcm=$(percent "$OUT/$frames/capcm/eval.json" instance_average)
   sem=$(percent "$OUT/$frames/capcm_sem/eval.json" instance_average)
   gain=$(awk -v a="$capcm" -v b="$none" 'BEGIN { printf "%+.2f", a - b }')
-  echo "| $frames | $vertices | $none | $capcm | $sem | $gain |" >>"$md"
-  echo "$frames,$vertices,$none,$capcm,$sem,$gain" >>"$csv"
+  none_raw=$(percent "$OUT/$frames/no_completion_raw/eval.json" instance_average)
+  capcm_raw=$(percent "$OUT/$frames/capcm_raw/eval.json" instance_average)
+  echo "| $frames | $vertices | $none | $capcm | $sem | $gain | $none_raw | $capcm_raw |" >>"$md"
+  echo "$frames,$vertices,$none,$capcm,$sem,$gain,$none_raw,$capcm_raw" >>"$csv"
 done
 mv "$md" "$DOCS/completion_vs_views.md"
 mv "$csv" "$DOCS/completion_vs_views.csv"

@@ -27,7 +27,8 @@ struct PoseRefinementOptions {
   // Per point set during the heading search (0 = max_points). The search was four fifths of the
   // work; with 128 points and the best `search_finalists` headings fitted and scored again with
   // max_points the refinement is 1.8x faster at the same accuracy on the val world (GT masks
-  // 93.43% vs 93.74%, segmenter masks 74.34% vs 73.54%; docs/end-to-end.md, "Runtime").
+  // 93.43% vs 93.74% searching on 384 points, segmenter masks 74.34% vs 73.54%;
+  // docs/end-to-end.md, step 7).
   int search_points = 128;
   int search_finalists = 3;
   // Distances are clipped here (metres) so that clutter inside a mask and unobserved parts do not
