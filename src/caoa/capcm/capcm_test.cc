@@ -349,6 +349,34 @@ TEST_F(CapcmTest, CompletionIsInTheInputFrameAndSurvivesSaveLoad) {
   EXPECT_THROW(CapcmModel::Load(dir.File("missing.pt")), InputError);
 }
 
+// More objects than one network call takes: the chunks (run side by side with two threads) come
+// back in input order, each object completed exactly as on its own, whatever the thread count.
+TEST_F(CapcmTest, LargeBatchesKeepOrderAndMatchSingleCompletions) {
+  const CapcmModel model = CapcmModel::Create(TinyNetwork(), 9);
+  std::vector<CompletionSample> samples;
+  std::vector<CompletionInput> inputs;
+  for (int i = 0; i < 19; ++i) samples.push_back(MakeSyntheticSample(40 + i, "test"));
+  for (const CompletionSample& sample : samples) inputs.push_back({sample.object, sample.context});
+  std::vector<Points> single;
+  for (const CompletionInput& input : inputs) single.push_back(model.Complete(input.object, input.context));
+  const int threads_before = torch::get_num_threads();
+  for (const int threads : {1, 2}) {
+    ConfigureTorchThreads(threads);
+    const std::vector<Points> batch = model.CompleteBatch(inputs);
+    ASSERT_EQ(batch.size(), inputs.size());
+    for (size_t i = 0; i < inputs.size(); ++i) {
+      ASSERT_EQ(batch[i].size(), single[i].size());
+      float worst = 0.0f;
+      for (size_t j = 0; j < batch[i].size(); ++j) {
+        worst = std::max(worst, (batch[i][j] - single[i][j]).norm());
+      }
+      EXPECT_LT(worst, 1e-4f) << "object " << i << " with " << threads << " threads";
+    }
+  }
+  ConfigureTorchThreads(threads_before);
+  EXPECT_TRUE(model.CompleteBatch({}).empty());
+}
+
 TEST_F(CapcmTest, LearningRateSchedules) {
   CapcmTrainOptions options;
   EXPECT_DOUBLE_EQ(CapcmLearningRate(options, 1), 5e-4);
