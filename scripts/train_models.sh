@@ -25,7 +25,9 @@ $CAOA dataset s2c --world "$OUT/val" --out "$OUT/datasets" --name s2c_val --asso
 # 3. CAPCM, the paper's best configuration: SN-Indoor + S2C-Completion with 1 m context (15
 #    epochs of the mix), then 15 epochs on S2C-Completion alone (cosine schedule), and its score
 #    on the val world's unseen models. The SN-Indoor dataset: docs/datasets.md. One LibTorch
-#    thread: on the 2-core reference machine two threads train 3x slower.
+#    thread (with two OpenBLAS threads), as the committed weights were trained: two LibTorch
+#    threads were then 3x slower because OpenBLAS's own threads multiplied with them; since
+#    that was fixed (nn/runtime.cc) `--threads 2` trains about 14% faster here.
 $CAOA dataset sn-indoor --cad "$OUT/val/shapenet" --out "$OUT/datasets" --views 1 --difficulty medium
 $CAOA train capcm --data "$OUT/datasets" --name snindoor,s2c_train --val-name s2c_train \
     --out "$OUT/capcm_mix_long" --epochs 15 --batch-size 8 --threads 1 --val-split test \
