@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "caoa/geometry/chamfer.h"
 #include "caoa/util/check.h"
 #include "caoa/util/random.h"
@@ -41,6 +43,37 @@ TEST(KdTree, MatchesBruteForce) {
   EXPECT_EQ(knn[0], indices[0]);
   const std::vector<int> radius = tree.WithinRadius(queries[0], 0.1f);
   for (int j : radius) EXPECT_LE((reference[j] - queries[0]).norm(), 0.1f + 1e-6f);
+}
+
+TEST(KdTree, NearestWithinAgreesWithNearestUpToTheBound) {
+  Rng rng(12);
+  const Points reference = RandomPoints(400, &rng);
+  Points queries = RandomPoints(300, &rng);
+  for (Vector3f& q : queries) q = 1.6f * q - Vector3f::Constant(0.3f);  // Some far outside.
+  const KdTree tree(reference);
+  std::vector<int> all, within;
+  std::vector<float> all_d2, within_d2;
+  tree.NearestAll(queries, &all, &all_d2);
+  const float bound = 0.08f;
+  tree.NearestAllWithin(queries, bound, &within, &within_d2);
+  int inside = 0, outside = 0;
+  for (size_t i = 0; i < queries.size(); ++i) {
+    if (all_d2[i] < bound * bound) {
+      ++inside;
+      EXPECT_EQ(within[i], all[i]) << i;
+      EXPECT_FLOAT_EQ(within_d2[i], all_d2[i]) << i;
+    } else {
+      ++outside;
+      EXPECT_EQ(within[i], -1) << i;
+      EXPECT_TRUE(std::isinf(within_d2[i])) << i;
+    }
+  }
+  EXPECT_GT(inside, 20);  // Both cases occur.
+  EXPECT_GT(outside, 20);
+  const KdTree empty{Points{}};
+  empty.NearestAllWithin(queries, bound, &within, nullptr);
+  EXPECT_EQ(within, std::vector<int>(queries.size(), -1));
+  EXPECT_THROW(tree.NearestAllWithin(queries, 0.0f, &within, nullptr), Error);
 }
 
 TEST(KdTree, EmptyTree) {
