@@ -63,7 +63,8 @@ SceneInputs& Scene() {
     SceneInputs in;
     const std::string world =
         EnvOr("CAOA_BENCH_WORLD", JoinPaths(CAOA_SOURCE_DIR, "out/benchmark/runtime_world_20"));
-    const std::string models = EnvOr("CAOA_BENCH_MODELS", JoinPaths(CAOA_SOURCE_DIR, "models/caoa"));
+    const std::string models =
+        EnvOr("CAOA_BENCH_MODELS", JoinPaths(CAOA_SOURCE_DIR, "models/caoa"));
     const std::string scans = JoinPaths(world, "scans");
     if (!DirectoryExists(scans) || !FileExists(JoinPaths(models, "ocam.pt"))) {
       in.error = "no world at " + world + " or no weights in " + models +
@@ -91,8 +92,7 @@ SceneInputs& Scene() {
     }
     AlignerOptions options;
     options.num_threads = std::atoi(EnvOr("CAOA_BENCH_THREADS", "0").c_str());
-    in.aligner =
-        std::make_unique<SceneAligner>(JoinPaths(world, "shapenet"), models, options);
+    in.aligner = std::make_unique<SceneAligner>(JoinPaths(world, "shapenet"), models, options);
     in.aligner->Align(in.scan_id, in.points, in.objects, in.candidates);  // Warm-up.
     return in;
   }();
@@ -108,7 +108,8 @@ void BM_AlignScene(benchmark::State& state) {
   StageSeconds sum;
   size_t aligned = 0;
   for (auto _ : state) {
-    const SceneAlignment result = in.aligner->Align(in.scan_id, in.points, in.objects, in.candidates);
+    const SceneAlignment result =
+        in.aligner->Align(in.scan_id, in.points, in.objects, in.candidates);
     aligned = result.objects.size();
     sum.completion += result.seconds.completion;
     sum.retrieval += result.seconds.retrieval;

@@ -358,7 +358,8 @@ TEST_F(CapcmTest, LargeBatchesKeepOrderAndMatchSingleCompletions) {
   for (int i = 0; i < 19; ++i) samples.push_back(MakeSyntheticSample(40 + i, "test"));
   for (const CompletionSample& sample : samples) inputs.push_back({sample.object, sample.context});
   std::vector<Points> single;
-  for (const CompletionInput& input : inputs) single.push_back(model.Complete(input.object, input.context));
+  for (const CompletionInput& input : inputs)
+    single.push_back(model.Complete(input.object, input.context));
   const int threads_before = torch::get_num_threads();
   for (const int threads : {1, 2}) {
     ConfigureTorchThreads(threads);

@@ -32,8 +32,8 @@ KdTree::KdTree(Points points) : impl_(std::make_unique<Impl>()) {
   impl_->points = std::move(points);
   impl_->adaptor.points = &impl_->points;
   if (!impl_->points.empty()) {
-    impl_->tree = std::make_unique<Tree>(3, impl_->adaptor,
-                                         nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    impl_->tree =
+        std::make_unique<Tree>(3, impl_->adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
     impl_->tree->buildIndex();
   }
 }

@@ -12,7 +12,7 @@ struct TorchRuntimeInfo {
   int num_threads = 1;
   std::string blas_library;  // Resolved path of the loaded BLAS shared object ("" if none found).
   bool uses_openblas = false;
-  int blas_threads = 0;  // OpenBLAS's own threads (0: not OpenBLAS, or unknown).
+  int blas_threads = 0;        // OpenBLAS's own threads (0: not OpenBLAS, or unknown).
   double matmul_gflops = 0.0;  // Measured on a 1024^3 float product (only with measure = true).
 };
 

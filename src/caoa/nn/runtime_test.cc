@@ -39,7 +39,7 @@ TEST(TorchRuntime, ThreadsDoNotMultiply) {
     }
     EXPECT_EQ(info.num_threads, threads);
     EXPECT_EQ(info.blas_threads, BlasThreadsFor(threads, cores));
-    EXPECT_LE(info.num_threads * info.blas_threads, std::max(cores, 1 * info.num_threads));
+    EXPECT_LE(info.num_threads * info.blas_threads, std::max(cores, info.num_threads));
   }
 }
 

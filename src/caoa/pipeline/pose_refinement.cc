@@ -102,8 +102,8 @@ class UprightFitter {
       posed_.resize(cad.size());
       for (size_t j = 0; j < cad.size(); ++j) posed_[j] = rotation * cad[j] + t;
       completion_tree_.NearestAllWithin(posed_, trim, &nearest_, &d2_);
-      const float w = options_.completion_weight *
-                      static_cast<float>(observed_.size()) / static_cast<float>(posed_.size());
+      const float w = options_.completion_weight * static_cast<float>(observed_.size()) /
+                      static_cast<float>(posed_.size());
       for (size_t j = 0; j < posed_.size(); ++j) {
         const float d = std::sqrt(d2_[j]);
         completion_term += std::min(d, trim);
@@ -142,7 +142,8 @@ class UprightFitter {
       dot += weight[i] * (a.x() * b.x() + a.y() * b.y());
     }
     const double delta = std::atan2(cross, dot);
-    const Eigen::Matrix3d turn = Eigen::AngleAxisd(delta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d turn =
+        Eigen::AngleAxisd(delta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     h->yaw += delta;
     h->translation = turn * (h->translation - from_mean) + to_mean;
   }
@@ -150,7 +151,8 @@ class UprightFitter {
   static Points ScaledPoints(const Points& points, const Eigen::Vector3d& scale) {
     Points out;
     out.reserve(points.size());
-    for (const Vector3f& p : points) out.push_back((scale.cast<float>().array() * p.array()).matrix());
+    for (const Vector3f& p : points)
+      out.push_back((scale.cast<float>().array() * p.array()).matrix());
     return out;
   }
 

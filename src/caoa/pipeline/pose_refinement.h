@@ -20,7 +20,7 @@
 namespace caoa {
 
 struct PoseRefinementOptions {
-  int yaw_candidates = 12;      // Evenly spaced headings tried besides the network's (30 deg).
+  int yaw_candidates = 12;       // Evenly spaced headings tried besides the network's (30 deg).
   int candidate_iterations = 3;  // ICP iterations per candidate before scoring.
   int final_iterations = 10;     // ICP iterations of the best candidate.
   int max_points = 384;          // Per point set (deterministic subsampling).
