@@ -4,7 +4,7 @@
 //   ParallelFor(num_objects, num_threads, [&](int k) { results[k] = Work(inputs[k]); });
 //
 // The calling library must link OpenMP::OpenMP_CXX (caoa_geometry does, publicly); without it the
-// pragma is ignored and the loop runs on the calling thread, with the same results.
+// loop runs on the calling thread, with the same results.
 #pragma once
 
 #include <algorithm>
@@ -27,7 +27,11 @@ template <typename Body>
 void ParallelFor(int n, int threads, Body body) {
   std::exception_ptr error;
   std::mutex mutex;
+#ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : 1)
+#else
+  (void)threads;
+#endif
   for (int k = 0; k < n; ++k) {
     try {
       body(k);
