@@ -25,9 +25,8 @@ CONFIGS=(
   "capcm_raw|--no-sem --no-refine|CAOA (w/ CAPCM), no refinement"
 )
 
-percent() {  # field of a caoa eval JSON, as percent
-  grep -o "\"$2\"[^,}]*" "$1" | head -1 | sed 's/.*: *//' | awk '{ printf "%.2f", 100 * $1 }'
-}
+# shellcheck source=scripts/align_score_lib.sh
+source scripts/align_score_lib.sh
 
 for frames in "${FRAMES[@]}"; do
   world=$OUT/$frames/world
@@ -45,14 +44,7 @@ for frames in "${FRAMES[@]}"; do
     dir=$OUT/$frames/$name
     [ -f "$dir/eval.json" ] && { echo "[views] $frames frames, $name: kept"; continue; }
     # shellcheck disable=SC2086  # flags are several words
-    "$CAOA" align --scans "$world/scans" --library "$world/shapenet" --out "$dir/align" \
-      --masks gt --cad-appearances "$world/scan2cad/cad_appearances.json" $flags \
-      --cache-dir "$OUT/$frames/cache" --threads "$THREADS" --no-render --quiet \
-      >"$OUT/$frames/$name.align.log" 2>&1
-    "$CAOA" eval --annotations "$world/scan2cad/full_annotations.json" \
-      --appearances "$world/scan2cad/cad_appearances.json" --predictions "$dir/align/predictions" \
-      --label "$label" --output-json "$dir/eval.json.tmp" >"$OUT/$frames/$name.eval.log" 2>&1
-    mv "$dir/eval.json.tmp" "$dir/eval.json"
+    align_and_score "$world" "" "$dir" "$OUT/$frames/cache" "$OUT/$frames/$name.log" "$label" $flags
     echo "[views] $frames frames, $name: $(percent "$dir/eval.json" instance_average)%"
   done
 done

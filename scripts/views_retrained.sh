@@ -53,7 +53,8 @@ done
 cp "$RUN/capcm/weights.pt" "$RUN/models/capcm.pt"
 for file in retrieval.pt sem.pt; do ln -sf "$SHIPPED/$file" "$RUN/models/$file"; done
 
-percent() { grep -o "\"$2\"[^,}]*" "$1" | head -1 | sed 's/.*: *//' | awk '{ printf "%.2f", 100 * $1 }'; }
+# shellcheck source=scripts/align_score_lib.sh
+source scripts/align_score_lib.sh
 CONFIGS=(
   "no_completion|--no-completion --no-sem|CAOA (No Completion)"
   "capcm|--no-sem|CAOA (w/ CAPCM)"
@@ -63,14 +64,8 @@ for config in "${CONFIGS[@]}"; do
   IFS='|' read -r name flags label <<<"$config"
   dir=$RUN/eval_$name
   [ -f "$dir/eval.json" ] && continue
-  # shellcheck disable=SC2086
-  "$CAOA" align --scans "$WORLD/scans" --library "$WORLD/shapenet" --models "$RUN/models" \
-    --out "$dir/align" --masks gt --cad-appearances "$WORLD/scan2cad/cad_appearances.json" $flags \
-    --cache-dir "$RUN/cache" --threads "$THREADS" --no-render --quiet >"$RUN/align_$name.log" 2>&1
-  "$CAOA" eval --annotations "$WORLD/scan2cad/full_annotations.json" \
-    --appearances "$WORLD/scan2cad/cad_appearances.json" --predictions "$dir/align/predictions" \
-    --label "$label" --output-json "$dir/eval.json.tmp" >"$RUN/eval_$name.log" 2>&1
-  mv "$dir/eval.json.tmp" "$dir/eval.json"
+  # shellcheck disable=SC2086  # flags are several words
+  align_and_score "$WORLD" "$RUN/models" "$dir" "$RUN/cache" "$RUN/eval_$name.log" "$label" $flags
 done
 
 none=$(percent "$RUN/eval_no_completion/eval.json" instance_average)
