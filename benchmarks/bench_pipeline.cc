@@ -83,12 +83,7 @@ SceneInputs& Scene() {
     const std::string appearances_path = JoinPaths(world, "scan2cad/cad_appearances.json");
     if (FileExists(appearances_path)) {
       const CadAppearances appearances = ReadCadAppearances(appearances_path);
-      const auto it = appearances.find(in.scan_id);
-      if (it != appearances.end()) {
-        for (const auto& [key, count] : it->second) {
-          in.candidates.insert(in.candidates.end(), std::max(count, 1), key);
-        }
-      }
+      in.candidates = CandidateModels(&appearances, in.scan_id);
     }
     AlignerOptions options;
     options.num_threads = std::atoi(EnvOr("CAOA_BENCH_THREADS", "0").c_str());

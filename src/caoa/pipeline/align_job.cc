@@ -164,6 +164,15 @@ ScanObjects MasksOf(const ScanNetScene& scene, const std::string& path,
   return {};
 }
 
+std::string SummaryPath(const AlignJobOptions& options) {
+  const std::string name = options.shard.IsWhole() ? "summary.json"
+                                                   : StrCat("summary.", options.shard.index, "-of-",
+                                                            options.shard.count, ".json");
+  return JoinPaths(options.out_dir, name);
+}
+
+}  // namespace
+
 std::vector<std::string> CandidateModels(const CadAppearances* appearances,
                                          const std::string& scan_id) {
   std::vector<std::string> keys;
@@ -174,15 +183,6 @@ std::vector<std::string> CandidateModels(const CadAppearances* appearances,
   for (const auto& [key, count] : it->second) keys.insert(keys.end(), std::max(count, 1), key);
   return keys;
 }
-
-std::string SummaryPath(const AlignJobOptions& options) {
-  const std::string name = options.shard.IsWhole() ? "summary.json"
-                                                   : StrCat("summary.", options.shard.index, "-of-",
-                                                            options.shard.count, ".json");
-  return JoinPaths(options.out_dir, name);
-}
-
-}  // namespace
 
 AlignJobReport RunAlignJob(const AlignJobOptions& options) {
   options.Check();

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "caoa/io/scan2cad.h"
 #include "caoa/io/scannet.h"
 #include "caoa/pipeline/aligner.h"
 #include "caoa/pipeline/outputs.h"
@@ -52,7 +53,7 @@ struct AlignJobOptions {
   // A scan with more mesh vertices is refused (recorded as that scan's failure) before its mesh
   // is read: see kDefaultMaxScanVertices.
   uint64_t max_scan_vertices = kDefaultMaxScanVertices;
-  void Check() const;   // Throws InputError.
+  void Check() const;  // Throws InputError.
 };
 
 struct AlignJobReport {
@@ -66,6 +67,11 @@ struct AlignJobReport {
   std::string summary_path;
   std::string Summary() const;  // Human-readable lines.
 };
+
+// A scan's candidate models from cad_appearances (null or an unknown scan: none), each key once
+// per occurrence, the list SceneAligner::Align keeps every model's count with.
+std::vector<std::string> CandidateModels(const CadAppearances* appearances,
+                                         const std::string& scan_id);
 
 // The scan folders below `dir` (every sub-folder holding <name>_vh_clean_2.ply), sorted.
 std::vector<std::string> ListScanFolders(const std::string& dir);
