@@ -45,32 +45,31 @@ const Segmentation* OverSegmentationOf(const ScanNetScene& scene) {
 
 std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(const std::string& path,
                                                                    double runner_up_ratio) {
-  CAOA_CHECK_INPUT(runner_up_ratio > 0.0 && std::isfinite(runner_up_ratio), "--runner-up-ratio",
-                   "must be a finite value > 0, got " << runner_up_ratio);
+  CategoryRanking rule;
+  rule.runner_up_ratio = runner_up_ratio;
+  rule.Check();
   auto segmenter = std::make_shared<const InstanceSegmenter>(InstanceSegmenter::Load(path));
-  return [segmenter, runner_up_ratio](const ScanNetScene& scene) {
+  return [segmenter, rule](const ScanNetScene& scene) {
     const std::vector<SegmentedInstance> instances =
         segmenter->Segment(scene.mesh.vertices, OverSegmentationOf(scene));
     ScanObjects objects;
     for (size_t k = 0; k < instances.size(); ++k) {
       const SegmentedInstance& instance = instances[k];
-      if (instance.synset.empty()) {
+      ScanObject object;
+      object.ranking = rule;
+      object.ranking.synsets = instance.ranked_synsets;
+      double ranked_total = 0.0;
+      for (const auto& ranked : instance.ranked_synsets) ranked_total += ranked.second;
+      object.ranking.none_probability = std::clamp(1.0 - ranked_total, 0.0, 1.0);
+      object.candidate_synsets = object.ranking.Candidates();
+      if (object.candidate_synsets.empty()) {
         objects.skipped.push_back(
             {static_cast<int>(k), "segmenter", "classified as no CAD object"});
         continue;
       }
-      ScanObject object;
       object.instance_id = static_cast<int>(k);
-      object.label = "segmenter:" + instance.synset;
-      object.candidate_synsets = {instance.synset};
-      constexpr size_t kMaxCategories = 3;
-      for (const auto& [synset, probability] : instance.ranked_synsets) {
-        if (object.candidate_synsets.size() >= kMaxCategories) break;
-        if (synset != instance.synset && probability >= runner_up_ratio * instance.confidence) {
-          object.candidate_synsets.push_back(synset);
-        }
-      }
-      object.confidence = instance.confidence;
+      object.label = "segmenter:" + object.candidate_synsets.front();
+      object.confidence = object.ranking.Probability(object.candidate_synsets.front());
       object.vertices = instance.vertices;
       objects.objects.push_back(std::move(object));
     }

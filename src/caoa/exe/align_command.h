@@ -18,12 +18,10 @@ std::string DefaultSegmenterPath();
 // The scene's over-segmentation when it covers every vertex (a scan folder with segs), else null:
 // what the built-in segmenter is given.
 const Segmentation* OverSegmentationOf(const ScanNetScene& scene);
-// Masks from the built-in segmenter (segment/segment.h) for AlignJobOptions::segment; instances it
-// classifies as "no CAD object" are listed as skipped. An instance's candidate synsets are its
-// class and up to two runners-up whose probability is at least `runner_up_ratio` times the
-// class's (the fit of the posed models then decides; > 1 = the class only). Throws InputError
-// for a bad model file.
-constexpr double kDefaultRunnerUpRatio = 0.3;
+// Masks from the built-in segmenter (segment/segment.h) for AlignJobOptions::segment. Each object
+// carries the classifier's CategoryRanking with `runner_up_ratio` (scan_objects.h): its class and runners-up, redrawn by the aligner among the scan's candidate
+// models' categories when they are known; instances it drops as "no CAD object" are listed as
+// skipped. Throws InputError for a bad model file or ratio.
 std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(
     const std::string& path, double runner_up_ratio = kDefaultRunnerUpRatio);
 

@@ -8,6 +8,7 @@
 #include "caoa/eval/scan2cad_benchmark.h"
 #include "caoa/exe/align_command.h"
 #include "caoa/exe/eval_command.h"
+#include "caoa/io/json.h"
 #include "caoa/io/prediction_csv.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/io/scannet.h"
@@ -193,6 +194,19 @@ TEST(Caoa, SegmenterMasksOfferRunnerUpCategories) {
   }
   EXPECT_GT(runners_up, 0u);
   EXPECT_THROW(LoadSegmenterMasks(DefaultSegmenterPath(), 0.0), InputError);
+
+  // `caoa eval-segmenter` scores the world; a world without annotations is named.
+  const RunResult scored = RunCaoa("eval-segmenter --world " + dir.File("world") +
+                                   " --output-json " + dir.File("segmentation.json"));
+  ASSERT_EQ(scored.exit_code, 0) << scored.output;
+  EXPECT_NE(scored.output.find("most frequent errors"), std::string::npos) << scored.output;
+  const Json metrics = ReadJsonFile(dir.File("segmentation.json"));
+  EXPECT_EQ(metrics["scenes"].get<int>(), 1);
+  EXPECT_GT(metrics["truth_instances"].get<int>(), 0);
+  EXPECT_TRUE(metrics.contains("confusion"));
+  const RunResult missing = RunCaoa("eval-segmenter --world " + dir.File("no_world"));
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.output.find("no_world"), std::string::npos) << missing.output;
 }
 
 TEST(Caoa, AlignRefusesBadInputsWithTheirNames) {

@@ -42,6 +42,8 @@ const std::vector<Command>& AllCommands() {
       {"train", "Train a network: capcm | sem | ocam | retrieval | segmenter", RunTrain},
       {"segment", "Instance masks from the built-in segmenter (ScanNet prediction format)",
        RunSegment},
+      {"eval-segmenter", "Instance AP, recall and category confusions of a segmenter on a world",
+       RunEvalSegmenter},
       {"eval-completion", "CD-L1 / CD-L2 (x1000) of a CAPCM model on a completion dataset",
        RunEvalCompletion},
       {"compare-completion", "PNG of several CAPCM models' completions side by side",

@@ -149,4 +149,25 @@ int RunSegment(int argc, char** argv) {
   return 0;
 }
 
+int RunEvalSegmenter(int argc, char** argv) {
+  std::string model = DefaultSegmenterPath(), output_json;
+  SegmenterEvalOptions eval;
+  CLI::App app("Score a segmenter model on an annotated world: instance AP, recall, category "
+               "accuracy and confusions, time per scene",
+               "caoa eval-segmenter");
+  app.add_option("--segmenter", model, "model (the shipped one by default)");
+  app.add_option("--world", eval.world_dir, "world folder with scans/ and s2c_completion/")
+      ->required();
+  app.add_option("--first-scene", eval.first_scene, "skip the scenes before (0)");
+  app.add_option("--max-scenes", eval.max_scenes, "(0 = all)");
+  app.add_option("--threads", eval.num_threads, "scenes in parallel (1)");
+  app.add_option("--output-json", output_json, "write the metrics as JSON here");
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  const InstanceSegmenter segmenter = InstanceSegmenter::Load(model);
+  const SegmentationMetrics metrics = EvaluateSegmenter(segmenter, eval);
+  std::printf("%s", metrics.Summary().c_str());
+  if (!output_json.empty()) WriteFileAtomic(output_json, metrics.ToJson() + "\n");
+  return 0;
+}
+
 }  // namespace caoa

@@ -215,9 +215,22 @@ struct SceneAligner::Impl {
     return *cache.Find(key);
   }
 
+  // The models an object may take: those of its candidate synsets, restricted to the scan's
+  // candidate models when there are any. An object with a category ranking takes its synsets
+  // among the categories of those models (keeping `candidate_synsets` when none of its ranked
+  // categories has one: the pool is then empty).
   std::vector<std::string> PoolFor(const ScanObject& object,
                                    const std::vector<std::string>& candidate_models) {
-    std::vector<std::string> pool = library.KeysOfSynsets(object.candidate_synsets);
+    std::vector<std::string> synsets = object.candidate_synsets;
+    if (!object.ranking.synsets.empty() && !candidate_models.empty()) {
+      std::set<std::string> present;
+      for (const std::string& key : candidate_models) {
+        if (library.Contains(key)) present.insert(library.Entry(key).synset);
+      }
+      std::vector<std::string> among_present = object.ranking.Candidates(&present);
+      if (!among_present.empty()) synsets = std::move(among_present);
+    }
+    std::vector<std::string> pool = library.KeysOfSynsets(synsets);
     if (!candidate_models.empty()) {
       std::vector<std::string> restricted;
       for (const std::string& key : pool) {
@@ -274,6 +287,7 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
       continue;
     }
     item.pool = PoolFor(object, candidate_models);
+
     if (item.pool.empty()) {
       skip(object, "no CAD model of its category in the library" +
                        std::string(candidate_models.empty() ? "" : " and the scan's candidates"));

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "caoa/align/point_prep.h"
 #include "caoa/dataset/s2c_builder.h"
@@ -15,6 +16,7 @@
 #include "caoa/io/prediction_csv.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/pipeline/align_job.h"
+#include "caoa/pipeline/cad_pool.h"
 #include "caoa/pipeline/pose_refinement.h"
 #include "caoa/pipeline/tiny_models.h"
 #include "caoa/render/image.h"
@@ -180,6 +182,88 @@ TEST_F(PipelineTest, ModelsStayWithinTheScansAppearanceCounts) {
       EXPECT_GE(object["models_tried"].get<int>(), 1);
     }
   }
+}
+
+// Masks with a category ranking (what the built-in segmenter gives): the ground-truth masks, each
+// ranked with a category the scan has no model of first and its own below the runner-up ratio.
+// With the scan's candidate models the aligner takes the object's own category (the most
+// probable one the scan has); without them, only the top category's models.
+TEST_F(PipelineTest, RankedCategoriesAreRedrawnAmongTheScansModels) {
+  const CadAppearances appearances =
+      ReadCadAppearances(dir_->File("world/scan2cad/cad_appearances.json"));
+  const CadPool library(dir_->File("world/shapenet"));
+  std::set<std::string> library_synsets;
+  for (const std::string& key : library.KeysOfSynsets({"*"})) {
+    library_synsets.insert(library.Entry(key).synset);
+  }
+  std::map<std::string, std::set<std::string>> present;
+  std::map<std::string, std::string> absent;  // A library synset the scan has no model of.
+  for (const auto& [scan, models] : appearances) {
+    for (const auto& [key, count] : models) present[scan].insert(key.substr(0, key.find('_')));
+    for (const std::string& synset : library_synsets) {
+      if (!present[scan].count(synset)) absent[scan] = synset;
+    }
+    ASSERT_FALSE(absent[scan].empty()) << scan << " has every category of the library";
+  }
+  // Scan -> instance -> its own synset (ground truth), for objects whose own synset is present.
+  std::map<std::string, std::map<int, std::string>> own_synset;
+  // 0.1 < 0.3 x 0.6: the object's own category is no runner-up of the absent one.
+  const auto ranked_masks = [&](const ScanNetScene& scene) {
+    ScanObjects objects = ObjectsFromAggregation(scene.instances);
+    for (ScanObject& object : objects.objects) {
+      const std::string own = object.candidate_synsets.front();
+      if (present[scene.scene_id].count(own)) {
+        own_synset[scene.scene_id][object.instance_id] = own;
+      }
+      object.ranking.synsets = {{absent[scene.scene_id], 0.6}, {own, 0.1}};
+      object.ranking.none_probability = 0.05;
+      object.candidate_synsets = object.ranking.Candidates();
+    }
+    return objects;
+  };
+  // Scan -> instance -> the synset of its aligned model.
+  const auto aligned_synsets = [&](const AlignJobOptions& job) {
+    const AlignJobReport report = RunAlignJob(job);
+    EXPECT_TRUE(report.failures.empty()) << report.Summary();
+    std::map<std::string, std::map<int, std::string>> synsets;
+    for (const auto& [scan, models] : appearances) {
+      const Json alignment =
+          ReadJsonFile(JoinPaths(job.out_dir, "scans/" + scan + "/alignment.json"));
+      for (const Json& object : alignment["objects"]) {
+        synsets[scan][object["instance_id"].get<int>()] = object["catid_cad"].get<std::string>();
+      }
+    }
+    return synsets;
+  };
+  ScopedTempDir out;
+  AlignJobOptions job = Job(out.File("with_appearances"));
+  job.masks = MaskSource::kSegmenter;
+  job.segment = ranked_masks;
+  job.outputs.write_render = false;
+  job.cad_appearances = dir_->File("world/scan2cad/cad_appearances.json");
+  const auto with_appearances = aligned_synsets(job);
+  int objects = 0;
+  for (const auto& [scan, instances] : own_synset) {
+    for (const auto& [instance, synset] : instances) {
+      ASSERT_TRUE(with_appearances.at(scan).count(instance)) << scan << " " << instance;
+      EXPECT_EQ(with_appearances.at(scan).at(instance), synset) << scan << " " << instance;
+      ++objects;
+    }
+  }
+  EXPECT_GT(objects, 0);
+
+  AlignJobOptions unrestricted = job;
+  unrestricted.out_dir = out.File("without_appearances");
+  unrestricted.aligner.cache_dir = JoinPaths(unrestricted.out_dir, "cache");
+  unrestricted.cad_appearances.clear();
+  objects = 0;
+  for (const auto& [scan, instances] : aligned_synsets(unrestricted)) {
+    for (const auto& [instance, synset] : instances) {
+      EXPECT_EQ(synset, absent.at(scan)) << scan << " " << instance;
+      ++objects;
+    }
+  }
+  EXPECT_GT(objects, 0);
 }
 
 TEST_F(PipelineTest, AblationsAndShardsUseTheirOwnWeightsAndScans) {
@@ -371,6 +455,33 @@ TEST(SceneOutputsTest, AnInterruptedRewriteLeavesNoAlignmentJson) {
   EXPECT_THROW(WriteSceneAlignment(dir.File("out"), alignment, scan, library, "caoa", options),
                Error);
   EXPECT_FALSE(FileExists(paths.json));
+}
+
+TEST(ScanObjectsTest, CategoryCandidatesFollowTheRankingTheSceneAndNone) {
+  CategoryRanking ranking;
+  ranking.synsets = {{"a", 0.5}, {"b", 0.2}, {"c", 0.1}, {"d", 0.05}};
+  ranking.none_probability = 0.15;
+  ranking.Check();
+  using Synsets = std::vector<std::string>;
+  EXPECT_EQ(ranking.Candidates(), (Synsets{"a", "b"}));  // c: 0.1 < 0.3 x 0.5.
+  const std::set<std::string> without_a = {"b", "c", "d"};
+  EXPECT_EQ(ranking.Candidates(&without_a), (Synsets{"b", "c"}));  // The best present one leads.
+  const std::set<std::string> only_d = {"d"};
+  EXPECT_TRUE(ranking.Candidates(&only_d).empty());  // 0.05 < the 0.15 of no CAD object.
+  ranking.none_probability = 0.04;
+  EXPECT_EQ(ranking.Candidates(&only_d), (Synsets{"d"}));
+  ranking.runner_up_ratio = 1e-3;
+  EXPECT_EQ(ranking.Candidates(), (Synsets{"a", "b", "c"}));  // Three at most.
+  ranking.runner_up_ratio = 2.0;
+  EXPECT_EQ(ranking.Candidates(), (Synsets{"a"}));
+  EXPECT_DOUBLE_EQ(ranking.Probability("c"), 0.1);
+  EXPECT_DOUBLE_EQ(ranking.Probability("z"), 0.0);
+  CategoryRanking unsorted = ranking;
+  std::swap(unsorted.synsets[0], unsorted.synsets[1]);
+  EXPECT_THROW(unsorted.Check(), InputError);
+  CategoryRanking bad_ratio = ranking;
+  bad_ratio.runner_up_ratio = 0.0;
+  EXPECT_THROW(bad_ratio.Check(), InputError);
 }
 
 TEST(ScanObjectsTest, LabelsAndClassIdsMapToCadSynsets) {

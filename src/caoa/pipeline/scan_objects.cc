@@ -1,11 +1,50 @@
 #include "caoa/pipeline/scan_objects.h"
 
+#include <cmath>
+
 #include "caoa/dataset/s2c_builder.h"
 #include "caoa/io/categories.h"
 #include "caoa/io/instance_masks.h"
 #include "caoa/util/check.h"
 
 namespace caoa {
+
+std::vector<std::string> CategoryRanking::Candidates(const std::set<std::string>* allowed) const {
+  constexpr size_t kMaxCategories = 3;
+  std::vector<std::string> candidates;
+  double best = 0.0;
+  for (const auto& [synset, probability] : synsets) {
+    if (allowed != nullptr && allowed->count(synset) == 0) continue;
+    if (candidates.empty()) {
+      if (probability < none_probability) break;  // Rather no CAD object.
+      best = probability;
+    } else if (candidates.size() >= kMaxCategories || probability < runner_up_ratio * best) {
+      break;  // Ranked: the rest are less probable still.
+    }
+    candidates.push_back(synset);
+  }
+  return candidates;
+}
+
+double CategoryRanking::Probability(const std::string& synset) const {
+  for (const auto& [ranked, probability] : synsets) {
+    if (ranked == synset) return probability;
+  }
+  return 0.0;
+}
+
+void CategoryRanking::Check() const {
+  CAOA_CHECK_INPUT(runner_up_ratio > 0.0 && std::isfinite(runner_up_ratio), "runner-up ratio",
+                   "must be a finite value > 0, got " << runner_up_ratio);
+  CAOA_CHECK_INPUT(none_probability >= 0.0 && none_probability <= 1.0, "category ranking",
+                   "probability of no CAD object outside [0, 1]: " << none_probability);
+  for (size_t k = 0; k < synsets.size(); ++k) {
+    CAOA_CHECK_INPUT(synsets[k].second >= 0.0 && synsets[k].second <= 1.0, "category ranking",
+                     "probability of " << synsets[k].first << " outside [0, 1]");
+    CAOA_CHECK_INPUT(k == 0 || synsets[k].second <= synsets[k - 1].second, "category ranking",
+                     "synsets not ranked by falling probability");
+  }
+}
 
 ScanObjects ObjectsFromAggregation(const ScanInstances& instances) {
   ScanObjects result;

@@ -3,7 +3,9 @@
 // or from the built-in segmenter, each with the CAD synsets it may be aligned with.
 #pragma once
 
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "caoa/geometry/types.h"
@@ -11,11 +13,34 @@
 
 namespace caoa {
 
+// A classifier's probabilities of an object's categories (the built-in segmenter's), from which
+// its candidate synsets are drawn: the most probable synset and up to two runners-up whose
+// probability is at least `runner_up_ratio` times its own (the fit of the posed models then
+// decides among them; a ratio above 1 keeps one category). The object is dropped when that
+// synset is less probable than no CAD object at all.
+constexpr double kDefaultRunnerUpRatio = 0.3;
+struct CategoryRanking {
+  std::vector<std::pair<std::string, double>> synsets;  // (synset, probability), most probable first.
+  double none_probability = 0.0;  // That the object has no CAD category.
+  double runner_up_ratio = kDefaultRunnerUpRatio;
+  // The candidates among the synsets in `allowed` (null: all of them), most probable first. With
+  // the scan's candidate models known, a category the scan has no model of cannot be right, so
+  // the most probable category that it has is taken instead (the scene's prior). Empty when no
+  // ranked synset is allowed or the object is dropped.
+  std::vector<std::string> Candidates(const std::set<std::string>* allowed = nullptr) const;
+  double Probability(const std::string& synset) const;  // 0 when not ranked.
+  void Check() const;  // Throws InputError for a ratio <= 0 or a probability outside [0, 1].
+};
+
 struct ScanObject {
   int instance_id = -1;  // Aggregation objectId, or the position in a prediction list.
   std::string label;     // Raw ScanNet label, NYU40 class name, or the segmenter's synset.
   // Synsets whose models may be retrieved for it; {"*"} = any model of the library.
   std::vector<std::string> candidate_synsets;
+  // Set by a classifying mask source (candidate_synsets are then ranking.Candidates()): the
+  // aligner redraws them among the categories of the scan's candidate models. Empty:
+  // candidate_synsets are final.
+  CategoryRanking ranking;
   double confidence = 1.0;
   std::vector<int> vertices;  // Indices into the scan's vertices.
 };

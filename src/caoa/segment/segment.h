@@ -216,7 +216,13 @@ struct SegmenterEvalOptions {
 //     instance at IoU >= iou_threshold (best IoU first), the share whose synset equals the
 //     truth's; benchmark_class_accuracy: the same with benchmark classes;
 //   proposal_recall: share of truth instances with a cluster of IoU >= iou_threshold (the upper
-//     bound of the recall, whatever the classifier says).
+//     bound of the recall, whatever the classifier says);
+//   top3_accuracy: over the same matched clusters, the share whose truth synset is among the
+//     classifier's three most probable CAD synsets (what runner-up categories can recover);
+//   confusion: truth synset -> the matched cluster's synset ("none" for no CAD category) ->
+//     count, and for truth instances with no cluster of IoU >= iou_threshold "missed:merged"
+//     (half of their vertices or more in one cluster), "missed:split" (in several) or
+//     "missed:lost" (in none).
 struct SegmentationMetrics {
   int scenes = 0;
   int truth_instances = 0;
@@ -230,6 +236,8 @@ struct SegmentationMetrics {
   double benchmark_class_accuracy = 0.0;
   int matched_clusters = 0;
   double proposal_recall = 0.0;
+  double top3_accuracy = 0.0;
+  std::map<std::string, std::map<std::string, int>> confusion;
   double precision_at_threshold = 0.0;  // Share of predictions that are true positives.
   double recall_at_threshold = 0.0;     // Share of truth instances matched by a prediction.
   double mean_seconds_per_scene = 0.0;  // Segment() only (not reading the files).
@@ -245,6 +253,9 @@ struct SegmentationMetrics {
 
   std::string ToJson() const;   // Pretty-printed JSON object.
   std::string Summary() const;  // Human-readable lines.
+  // The `count` most frequent errors of `confusion` (truth != predicted), most frequent first.
+  std::vector<std::pair<std::pair<std::string, std::string>, int>> TopConfusions(
+      size_t count) const;
 };
 
 // Scores instances of several scenes (instances[k] belongs to truths[k]).

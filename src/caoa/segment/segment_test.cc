@@ -303,8 +303,38 @@ TEST(Score, PerfectIgnoredAndWrongPredictions) {
   EXPECT_EQ(m.per_class.at("trashbin").truth, 0);
   EXPECT_EQ(m.per_class.at("trashbin").predictions, 1);
   EXPECT_NEAR(m.ap_class, 0.5, 1e-9);
+  EXPECT_EQ(m.confusion.at("03001627").at("03001627"), 1);
+  EXPECT_EQ(m.confusion.at("04379243").at("03001627"), 1);
   EXPECT_NE(m.Summary().find("AP@0.5"), std::string::npos);
   EXPECT_NO_THROW(Json::parse(m.ToJson()));
+
+  // Top-3: the chair called a table with the chair third, the table right.
+  SegmentedInstance chair_as_table{{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, "04379243", 0.5, {}};
+  chair_as_table.ranked_synsets = {{"04379243", 0.5}, {"02747177", 0.2}, {"03001627", 0.1}};
+  SegmentedInstance table{{10, 11, 12, 13, 14, 15, 16, 17, 18, 19}, "04379243", 0.9, {}};
+  table.ranked_synsets = {{"04379243", 0.9}};
+  m = ScoreSegmentation({truth}, {{chair_as_table, table}});
+  EXPECT_DOUBLE_EQ(m.category_accuracy, 0.5);
+  EXPECT_DOUBLE_EQ(m.top3_accuracy, 1.0);
+  EXPECT_EQ(m.confusion.at("03001627").at("04379243"), 1);
+  const auto errors = m.TopConfusions(5);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].first, std::make_pair(std::string("03001627"), std::string("04379243")));
+
+  // Missed truth instances by what became of them: the chair split in three parts and the table
+  // in no cluster; then both in one cluster with the clutter.
+  const std::vector<SegmentedInstance> split = {{{0, 1, 2, 3}, "03001627", 0.9, {}},
+                                                {{4, 5, 6, 7}, "03001627", 0.9, {}},
+                                                {{8, 9}, "03001627", 0.9, {}}};
+  m = ScoreSegmentation({truth}, {split});
+  EXPECT_EQ(m.confusion.at("03001627").at("missed:split"), 1);
+  EXPECT_EQ(m.confusion.at("04379243").at("missed:lost"), 1);
+  std::vector<int> everything(25);
+  for (int v = 0; v < 25; ++v) everything[v] = v;
+  m = ScoreSegmentation({truth}, {{{everything, "04379243", 0.9, {}}}});
+  EXPECT_EQ(m.confusion.at("03001627").at("missed:merged"), 1);
+  EXPECT_EQ(m.confusion.at("04379243").at("missed:merged"), 1);
+  EXPECT_EQ(m.matched_clusters, 0);
 }
 
 TEST(Predictions, NyuIdsAndScanNetFormatRoundTrip) {

@@ -59,6 +59,7 @@ struct Overlap {
   double best_iou = 0.0;
   double unannotated_share = 0.0;
   std::vector<std::pair<int, double>> ious;  // (truth, IoU) of every overlapping truth instance.
+  std::map<int, int> shared;                 // Truth instance -> vertices shared with it.
 };
 
 Overlap ComputeOverlap(const std::vector<int>& vertices, const SceneTruth& truth,
@@ -71,6 +72,7 @@ Overlap ComputeOverlap(const std::vector<int>& vertices, const SceneTruth& truth
     if (truth.unannotated[v]) ++unannotated;
   }
   Overlap out;
+  out.shared = intersection;
   out.unannotated_share =
       vertices.empty() ? 0.0 : static_cast<double>(unannotated) / vertices.size();
   for (const auto& [t, count] : intersection) {
@@ -446,7 +448,7 @@ SegmentationMetrics ScoreSegmentation(const std::vector<SceneTruth>& truths,
   std::vector<RankedPrediction> ranked;
   // Per benchmark class: truth count, matched clusters, correct ones, proposals found.
   std::map<BenchmarkClass, int> truth_count, matched_count, correct_count, prediction_count;
-  int correct = 0, correct_class = 0;
+  int correct = 0, correct_class = 0, correct_top3 = 0;
   for (size_t s = 0; s < truths.size(); ++s) {
     const SceneTruth& truth = truths[s];
     const std::vector<int> truth_of = TruthOfVertex(truth);
@@ -473,6 +475,13 @@ SegmentationMetrics ScoreSegmentation(const std::vector<SceneTruth>& truths,
         ++metrics.matched_clusters;
         ++matched_count[truth_class];
         correct += instance.synset == truth_synset ? 1 : 0;
+        ++metrics.confusion[truth_synset][instance.synset.empty() ? "none" : instance.synset];
+        const size_t top = std::min<size_t>(3, instance.ranked_synsets.size());
+        correct_top3 += std::any_of(instance.ranked_synsets.begin(),
+                                    instance.ranked_synsets.begin() + top,
+                                    [&](const auto& ranked) { return ranked.first == truth_synset; })
+                            ? 1
+                            : 0;
         const bool class_ok =
             !instance.synset.empty() && BenchmarkClassOfSynset(instance.synset) == truth_class;
         correct_class += class_ok ? 1 : 0;
@@ -503,6 +512,34 @@ SegmentationMetrics ScoreSegmentation(const std::vector<SceneTruth>& truths,
       num_truth > 0 ? static_cast<double>(metrics.matched_clusters) / num_truth : 0.0;
   metrics.category_accuracy =
       metrics.matched_clusters > 0 ? static_cast<double>(correct) / metrics.matched_clusters : 0.0;
+  metrics.top3_accuracy = metrics.matched_clusters > 0
+                              ? static_cast<double>(correct_top3) / metrics.matched_clusters
+                              : 0.0;
+  // Truth instances without a cluster at the threshold (each cluster overlaps at most one so),
+  // by what became of their vertices: mostly in one cluster that holds much else too (merged),
+  // mostly in several clusters (split), or mostly in none (lost: taken for structure, or in
+  // clusters too small to keep).
+  for (size_t s = 0; s < truths.size(); ++s) {
+    const size_t num_truth_instances = truths[s].instances.size();
+    std::vector<bool> found(num_truth_instances, false);
+    std::vector<int> best_shared(num_truth_instances, 0), total_shared(num_truth_instances, 0);
+    for (const Overlap& overlap : overlaps[s]) {
+      if (overlap.best >= 0 && overlap.best_iou >= iou_threshold) found[overlap.best] = true;
+      for (const auto& [t, count] : overlap.shared) {
+        best_shared[t] = std::max(best_shared[t], count);
+        total_shared[t] += count;
+      }
+    }
+    for (size_t t = 0; t < num_truth_instances; ++t) {
+      const TruthInstance& truth = truths[s].instances[t];
+      if (found[t] || truth.synset.empty() || !truth.by_id) continue;
+      const double half = 0.5 * truth.vertices.size();
+      const char* fate = best_shared[t] >= half    ? "missed:merged"
+                         : total_shared[t] >= half ? "missed:split"
+                                                   : "missed:lost";
+      ++metrics.confusion[truth.synset][fate];
+    }
+  }
   metrics.benchmark_class_accuracy =
       metrics.matched_clusters > 0 ? static_cast<double>(correct_class) / metrics.matched_clusters
                                    : 0.0;
@@ -596,7 +633,23 @@ std::string SegmentationMetrics::ToJson() const {
                      {"accuracy", c.accuracy}};
   }
   json["per_class"] = classes;
+  json["top3_accuracy"] = top3_accuracy;
+  json["confusion"] = confusion;
   return json.dump(1);
+}
+
+std::vector<std::pair<std::pair<std::string, std::string>, int>>
+SegmentationMetrics::TopConfusions(size_t count) const {
+  std::vector<std::pair<std::pair<std::string, std::string>, int>> errors;
+  for (const auto& [truth, row] : confusion) {
+    for (const auto& [predicted, n] : row) {
+      if (predicted != truth) errors.push_back({{truth, predicted}, n});
+    }
+  }
+  std::stable_sort(errors.begin(), errors.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  if (errors.size() > count) errors.resize(count);
+  return errors;
 }
 
 std::string SegmentationMetrics::Summary() const {
@@ -622,6 +675,14 @@ std::string SegmentationMetrics::Summary() const {
                 "%.3f\n",
                 matched_clusters, category_accuracy, benchmark_class_accuracy);
   out << line;
+  std::snprintf(line, sizeof(line), "truth synset among the three most probable: %.3f\n",
+                top3_accuracy);
+  out << line;
+  out << "most frequent errors (truth -> cluster's synset, none, or missed:merged|split|lost):";
+  for (const auto& [pair, n] : TopConfusions(12)) {
+    out << " " << pair.first << "->" << pair.second << " " << n << ";";
+  }
+  out << "\n";
   std::snprintf(line, sizeof(line), "segmentation time per scene: mean %.3f s, median %.3f s\n",
                 mean_seconds_per_scene, median_seconds_per_scene);
   out << line;
