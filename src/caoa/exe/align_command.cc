@@ -63,9 +63,17 @@ std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(const std::st
       object.ranking.none_probability = std::clamp(1.0 - ranked_total, 0.0, 1.0);
       object.candidate_synsets = object.ranking.Candidates();
       if (object.candidate_synsets.empty()) {
-        objects.skipped.push_back(
-            {static_cast<int>(k), "segmenter", "classified as no CAD object"});
-        continue;
+        // No CAD object: a fallback for the scan's unclaimed model slots (aligner.h), with the
+        // categories it would have if it were one.
+        object.fallback = true;
+        CategoryRanking as_object = object.ranking;
+        as_object.none_probability = 0.0;
+        object.candidate_synsets = as_object.Candidates();
+        if (object.candidate_synsets.empty()) {
+          objects.skipped.push_back(
+              {static_cast<int>(k), "segmenter", "classified as no CAD object"});
+          continue;
+        }
       }
       object.instance_id = static_cast<int>(k);
       object.label = "segmenter:" + object.candidate_synsets.front();
@@ -135,6 +143,10 @@ int RunAlign(int argc, char** argv) {
   app.add_flag("--no-count-assignment", no_count_assignment,
                "with --cad-appearances: every object takes its own best model, even beyond the "
                "scan's count of it");
+  bool no_fallbacks = false;
+  app.add_flag("--no-fallbacks", no_fallbacks,
+               "--masks segmenter with --cad-appearances: do not align clusters taken for no CAD "
+               "object for the scan's model slots that the other objects leave unclaimed");
   app.add_option("--context-radius", job.aligner.context_radius_m, "R_ctxt in metres (1.0)");
   app.add_option("--min-points", job.aligner.min_object_points, "skip smaller masks (30)");
   app.add_option("--threads", job.aligner.num_threads, "LibTorch threads (0 = all cores)");
@@ -157,6 +169,7 @@ int RunAlign(int argc, char** argv) {
   job.aligner.use_context = !no_context;
   job.aligner.use_sem = !no_sem;
   job.aligner.refine_pose = !no_refine;
+  job.aligner.fill_unclaimed_models = !no_fallbacks;
   job.aligner.respect_candidate_counts = !no_count_assignment;
   job.aligner.cache_dir = cache_dir.empty() ? JoinPaths(job.out_dir, "cache") : cache_dir;
   job.outputs.write_render = !no_render;

@@ -19,9 +19,10 @@ std::string DefaultSegmenterPath();
 // what the built-in segmenter is given.
 const Segmentation* OverSegmentationOf(const ScanNetScene& scene);
 // Masks from the built-in segmenter (segment/segment.h) for AlignJobOptions::segment. Each object
-// carries the classifier's CategoryRanking with `runner_up_ratio` (scan_objects.h): its class and runners-up, redrawn by the aligner among the scan's candidate
-// models' categories when they are known; instances it drops as "no CAD object" are listed as
-// skipped. Throws InputError for a bad model file or ratio.
+// carries the classifier's CategoryRanking with `runner_up_ratio` (scan_objects.h): its class and
+// runners-up, redrawn by the aligner among the scan's candidate models' categories when they are
+// known; instances it takes for no CAD object are fallbacks (ScanObject::fallback) for the scan's
+// unclaimed model slots. Throws InputError for a bad model file or ratio.
 std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(
     const std::string& path, double runner_up_ratio = kDefaultRunnerUpRatio);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <set>
 
@@ -108,6 +109,9 @@ struct ObjectWork {
   const ScanObject* object = nullptr;
   Points points, context;
   std::vector<std::string> pool;  // Candidate model keys.
+  // Its one candidate category when it has one (what it claims of the scan's model slots).
+  std::string leading_synset;
+  bool fallback = false;  // ScanObject::fallback, admitted for an unclaimed slot.
   Points completed;
   bool failed = false;
 };
@@ -117,6 +121,9 @@ struct RankedModel {
   std::string key;
   double similarity = 0.0;
 };
+
+constexpr const char* kClaimedByOthers =
+    "classified as no CAD object; the scan's models of its categories went to other objects";
 
 // One (object, model) pair that gets a pose.
 struct PoseCandidate {
@@ -215,21 +222,18 @@ struct SceneAligner::Impl {
     return *cache.Find(key);
   }
 
-  // The models an object may take: those of its candidate synsets, restricted to the scan's
-  // candidate models when there are any. An object with a category ranking takes its synsets
-  // among the categories of those models (keeping `candidate_synsets` when none of its ranked
-  // categories has one: the pool is then empty).
-  std::vector<std::string> PoolFor(const ScanObject& object,
-                                   const std::vector<std::string>& candidate_models) {
-    std::vector<std::string> synsets = object.candidate_synsets;
-    if (!object.ranking.synsets.empty() && !candidate_models.empty()) {
-      std::set<std::string> present;
-      for (const std::string& key : candidate_models) {
-        if (library.Contains(key)) present.insert(library.Entry(key).synset);
-      }
-      std::vector<std::string> among_present = object.ranking.Candidates(&present);
-      if (!among_present.empty()) synsets = std::move(among_present);
-    }
+  // The synsets an object may take: its candidate synsets or, for an object with a category
+  // ranking and a scan with candidate models, the most probable categories among those models'
+  // (`present`); empty when none of its ranked categories is present.
+  static std::vector<std::string> SynsetsFor(const ScanObject& object,
+                                             const std::set<std::string>& present) {
+    if (object.ranking.synsets.empty() || present.empty()) return object.candidate_synsets;
+    return object.ranking.Candidates(&present);
+  }
+
+  // The models of `synsets`, restricted to the scan's candidate models when there are any.
+  std::vector<std::string> PoolOf(const std::vector<std::string>& synsets,
+                                  const std::vector<std::string>& candidate_models) {
     std::vector<std::string> pool = library.KeysOfSynsets(synsets);
     if (!candidate_models.empty()) {
       std::vector<std::string> restricted;
@@ -241,6 +245,111 @@ struct SceneAligner::Impl {
       pool = std::move(restricted);
     }
     return pool;
+  }
+
+  // Fallback objects (ScanObject::fallback, and ranked objects whose categories that the scan has
+  // are less probable than no CAD object), after the others: only with counted candidate models,
+  // and only for the categories that have more model slots than objects leading with them (the
+  // slots the others leave unclaimed), the most probable fallbacks first. A fallback's categories
+  // are drawn whatever the probability of no CAD object.
+  static CategoryRanking RankingOfFallback(const ScanObject& object) {
+    CategoryRanking ranking = object.ranking;
+    ranking.none_probability = 0.0;
+    return ranking;
+  }
+
+  // AssignModels in two rounds: the objects with all of `counts`, then the fallbacks with the slots
+  // left (a fallback that gets none is given ""), so a fallback never takes a model from another.
+  static std::vector<std::string> AssignInRounds(const std::vector<ModelCandidates>& candidates,
+                                                 const std::vector<ObjectWork>& work,
+                                                 const std::vector<std::string>& counts) {
+    std::vector<ModelCandidates> first = candidates, second(candidates.size());
+    bool any_fallback = false;
+    for (size_t i = 0; i < work.size(); ++i) {
+      if (!work[i].fallback) continue;
+      std::swap(first[i], second[i]);
+      any_fallback = true;
+    }
+    std::vector<std::string> chosen = AssignModels(first, counts);
+    if (!any_fallback) return chosen;
+    std::map<std::string, int> left;
+    for (const std::string& key : counts) ++left[key];
+    for (size_t i = 0; i < work.size(); ++i) {
+      const auto it = left.find(chosen[i]);
+      if (!work[i].fallback && it != left.end() && it->second > 0) --it->second;
+    }
+    std::vector<std::string> remaining;
+    for (const auto& [key, count] : left) remaining.insert(remaining.end(), count, key);
+    for (ModelCandidates& object : second) {  // Only models with a slot left.
+      ModelCandidates kept;
+      for (size_t k = 0; k < object.keys.size(); ++k) {
+        const auto it = left.find(object.keys[k]);
+        if (it == left.end() || it->second == 0) continue;
+        kept.keys.push_back(object.keys[k]);
+        kept.costs.push_back(object.costs[k]);
+      }
+      object = std::move(kept);
+    }
+    std::vector<bool> got_slot;
+    const std::vector<std::string> fallback_models = AssignModels(second, remaining, &got_slot);
+    for (size_t i = 0; i < work.size(); ++i) {
+      if (work[i].fallback) chosen[i] = got_slot[i] ? fallback_models[i] : "";
+    }
+    return chosen;
+  }
+
+  template <typename Extract, typename Skip>
+  void AddFallbacks(const std::vector<const ScanObject*>& fallbacks,
+                    const std::vector<std::string>& candidate_models, const Extract& extract,
+                    const Skip& skip, std::vector<ObjectWork>* work) {
+    const bool counted = options.respect_candidate_counts && !candidate_models.empty();
+    if (fallbacks.empty()) return;
+    std::map<std::string, int> unclaimed;  // Category -> slots no object leads with.
+    if (options.fill_unclaimed_models && counted) {
+      for (const std::string& key : candidate_models) {
+        if (library.Contains(key)) ++unclaimed[library.Entry(key).synset];
+      }
+      for (const ObjectWork& item : *work) {
+        if (!item.leading_synset.empty()) --unclaimed[item.leading_synset];
+      }
+    }
+    const auto open_categories = [&unclaimed] {
+      std::set<std::string> open;
+      for (const auto& [synset, slots] : unclaimed) {
+        if (slots > 0) open.insert(synset);
+      }
+      return open;
+    };
+    // Most probable first (of an open category), ties in mask order.
+    std::vector<std::pair<double, const ScanObject*>> ranked;
+    const std::set<std::string> open_at_start = open_categories();
+    for (const ScanObject* object : fallbacks) {
+      const std::vector<std::string> synsets =
+          RankingOfFallback(*object).Candidates(&open_at_start);
+      ranked.emplace_back(synsets.empty() ? 0.0 : object->ranking.Probability(synsets.front()),
+                          object);
+    }
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (const auto& [probability, object] : ranked) {
+      const std::set<std::string> open = open_categories();
+      const std::vector<std::string> synsets =
+          open.empty() ? std::vector<std::string>() : RankingOfFallback(*object).Candidates(&open);
+      if (synsets.empty()) {
+        skip(*object, "classified as no CAD object");
+        continue;
+      }
+      ObjectWork item;
+      if (!extract(*object, &item)) continue;
+      item.pool = PoolOf(synsets, candidate_models);
+      if (item.pool.empty()) {
+        skip(*object, "classified as no CAD object");
+        continue;
+      }
+      item.fallback = true;
+      --unclaimed[synsets.front()];
+      work->push_back(std::move(item));
+    }
   }
 
   SceneAlignment Align(const std::string& scan_id, const Points& scan_points,
@@ -264,37 +373,57 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
 
   // Stage 1: object and context points, candidate models.
   Timer stage;
+  std::set<std::string> present;  // Categories of the scan's candidate models.
+  for (const std::string& key : candidate_models) {
+    if (library.Contains(key)) present.insert(library.Entry(key).synset);
+  }
   std::vector<ObjectWork> work;
-  for (const ScanObject& object : objects.objects) {
-    ObjectWork item;
-    item.object = &object;
+  // Extracts the object's points; false (and the object skipped) when they are unusable.
+  const auto extract = [&](const ScanObject& object, ObjectWork* item) {
+    item->object = &object;
     try {
       ExtractObjectAndContext(scan_points, object.vertices,
-                              options.use_context ? options.context_radius_m : 0.0f, &item.points,
-                              &item.context);
+                              options.use_context ? options.context_radius_m : 0.0f, &item->points,
+                              &item->context);
     } catch (const Error& error) {
       skip(object, error.what());
-      continue;
+      return false;
     }
-    if (static_cast<int>(item.points.size()) < options.min_object_points) {
+    if (static_cast<int>(item->points.size()) < options.min_object_points) {
       skip(object,
-           StrCat("too few points (", item.points.size(), " < ", options.min_object_points, ")"));
-      continue;
+           StrCat("too few points (", item->points.size(), " < ", options.min_object_points, ")"));
+      return false;
     }
-    const Aabb box = Aabb::FromPoints(item.points);
+    const Aabb box = Aabb::FromPoints(item->points);
     if (!(box.Extent().maxCoeff() > 1e-4f)) {
       skip(object, "degenerate mask (all points at one place)");
+      return false;
+    }
+    return true;
+  };
+  std::vector<const ScanObject*> fallbacks;
+  for (const ScanObject& object : objects.objects) {
+    if (object.fallback) {
+      fallbacks.push_back(&object);
       continue;
     }
-    item.pool = PoolFor(object, candidate_models);
-
+    const std::vector<std::string> synsets = SynsetsFor(object, present);
+    if (synsets.empty() && !object.ranking.synsets.empty()) {
+      fallbacks.push_back(&object);  // Its categories that the scan has are less likely than none.
+      continue;
+    }
+    ObjectWork item;
+    if (!extract(object, &item)) continue;
+    item.pool = PoolOf(synsets, candidate_models);
     if (item.pool.empty()) {
       skip(object, "no CAD model of its category in the library" +
                        std::string(candidate_models.empty() ? "" : " and the scan's candidates"));
       continue;
     }
+    item.leading_synset = synsets.front();
     work.push_back(std::move(item));
   }
+  AddFallbacks(fallbacks, candidate_models, extract, skip, &work);
   result.seconds.extraction = stage.ElapsedSeconds();
 
   // Stage 2: completion, one batch.
@@ -367,10 +496,15 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
         by_similarity[i].costs.push_back(-model.similarity);
       }
     }
-    const std::vector<std::string> chosen =
-        AssignModels(by_similarity, counted ? candidate_models : std::vector<std::string>());
+    const std::vector<std::string> chosen = AssignInRounds(
+        by_similarity, work, counted ? candidate_models : std::vector<std::string>());
     for (size_t i = 0; i < work.size(); ++i) {
-      if (!chosen[i].empty()) to_pose[i] = {chosen[i]};
+      if (!chosen[i].empty()) {
+        to_pose[i] = {chosen[i]};
+      } else if (work[i].fallback && !work[i].failed) {
+        skip(*work[i].object, kClaimedByOthers);
+        work[i].failed = true;
+      }
     }
   }
   std::vector<PoseCandidate> candidates;
@@ -460,9 +594,15 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
       by_fit[candidate.object].costs.push_back(candidate.refinement_score);
     }
     const std::vector<std::string> keys =
-        AssignModels(by_fit, counted ? candidate_models : std::vector<std::string>());
+        AssignInRounds(by_fit, work, counted ? candidate_models : std::vector<std::string>());
     for (const PoseCandidate& candidate : candidates) {
       if (candidate.key == keys[candidate.object]) chosen[candidate.object] = &candidate;
+    }
+    for (size_t i = 0; i < work.size(); ++i) {
+      if (work[i].fallback && !work[i].failed && keys[i].empty()) {
+        skip(*work[i].object, kClaimedByOthers);
+        work[i].failed = true;
+      }
     }
   } else {
     for (const PoseCandidate& candidate : candidates) chosen[candidate.object] = &candidate;
@@ -493,6 +633,7 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
     aligned.network_pose = candidate.network_pose;
     aligned.refinement_score = candidate.refinement_score;
     aligned.models_tried = static_cast<int>(to_pose[i].size());
+    aligned.fallback = item.fallback;
     result.objects.push_back(std::move(aligned));
   }
   result.seconds.total = total.ElapsedSeconds();

@@ -57,6 +57,11 @@ struct AlignerOptions {
   // to more objects than its count: the Scan2CAD benchmark skips predictions beyond it. Off:
   // every object takes its own best model (--no-count-assignment).
   bool respect_candidate_counts = true;
+  // Ours. With counted candidate models, fallback objects (ScanObject::fallback: clusters the
+  // built-in segmenter takes for no CAD object) are aligned for the model slots of the scan that
+  // the other objects leave unclaimed, after them and with only the models they leave, so they
+  // never take a model from another object (--no-fallbacks).
+  bool fill_unclaimed_models = true;
   float context_radius_m = 1.0f;  // R_ctxt; the paper's best value (100 cm).
   // Masks with fewer points are skipped: below ~30 points neither a box nor a completion is
   // meaningful (a CAPCM input of 2,048 points would repeat each point ~70 times).
@@ -89,6 +94,7 @@ struct ObjectAlignment {
   Pose9 network_pose;                 // OCAM's own pose (before refinement).
   double refinement_score = 0.0;      // Trimmed Chamfer of the returned pose (metres); 0 unrefined.
   int models_tried = 1;               // Candidate models posed for this object (fit_candidates).
+  bool fallback = false;              // A fallback object aligned for an unclaimed model slot.
 };
 
 struct StageSeconds {

@@ -88,7 +88,8 @@ std::vector<int> MinCostAssignment(const Eigen::MatrixXd& cost) {
 }
 
 std::vector<std::string> AssignModels(const std::vector<ModelCandidates>& objects,
-                                      const std::vector<std::string>& counts) {
+                                      const std::vector<std::string>& counts,
+                                      std::vector<bool>* got_slot) {
   std::map<std::string, int> limit;
   for (const std::string& key : counts) ++limit[key];
 
@@ -105,6 +106,10 @@ std::vector<std::string> AssignModels(const std::vector<ModelCandidates>& object
         chosen[i] = object.keys[k];
       }
     }
+  }
+  if (got_slot != nullptr) {
+    got_slot->assign(objects.size(), false);
+    for (size_t i = 0; i < objects.size(); ++i) (*got_slot)[i] = !chosen[i].empty();
   }
   if (limit.empty()) return chosen;
 
@@ -136,6 +141,7 @@ std::vector<std::string> AssignModels(const std::vector<ModelCandidates>& object
   const std::vector<int> slot_of_object = MinCostAssignment(cost);
   for (int i = 0; i < rows; ++i) {
     const int slot = slot_of_object[i];
+    if (got_slot != nullptr) (*got_slot)[i] = slot >= 0 && !chosen[i].empty();
     if (slot < 0) continue;  // No slot left: keeps its cheapest candidate.
     chosen[i] = slot < limited_slots ? slot_key[slot] : free_key[i];
   }

@@ -33,8 +33,10 @@ struct ModelCandidates {
 // most `count_of(key)` objects, `counts` listing each allowed key once per occurrence (the
 // scan's cad_appearances as a multiset). An object that gets no slot (its category has more
 // objects than listed models) keeps its own cheapest candidate. Objects without candidates get
-// "". Keys of candidates that are absent from `counts` are not limited.
+// "". Keys of candidates that are absent from `counts` are not limited. With `got_slot`, it
+// tells for each object whether its model is within the counts (or unlimited).
 std::vector<std::string> AssignModels(const std::vector<ModelCandidates>& objects,
-                                      const std::vector<std::string>& counts);
+                                      const std::vector<std::string>& counts,
+                                      std::vector<bool>* got_slot = nullptr);
 
 }  // namespace caoa

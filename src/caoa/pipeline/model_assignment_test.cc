@@ -115,12 +115,16 @@ TEST(AssignModels, ObjectsBeyondTheCountsKeepTheirCheapestModel) {
   tables[2].costs.push_back(0.5);
   ModelCandidates nothing;
   tables.push_back(nothing);
-  const std::vector<std::string> chosen = AssignModels(tables, {"table_listed"});
+  std::vector<bool> got_slot;
+  const std::vector<std::string> chosen = AssignModels(tables, {"table_listed"}, &got_slot);
   ASSERT_EQ(chosen.size(), 4u);
   EXPECT_EQ(chosen[0], "table_listed");    // The cheapest of the three takes the one slot.
   EXPECT_EQ(chosen[1], "table_listed");    // No slot left: its own cheapest (beyond the count).
   EXPECT_EQ(chosen[2], "table_unlisted");  // An unlimited key instead of nothing.
   EXPECT_EQ(chosen[3], "");
+  EXPECT_EQ(got_slot, (std::vector<bool>{true, false, true, false}));
+  AssignModels(tables, {}, &got_slot);  // Without counts every object with a candidate has one.
+  EXPECT_EQ(got_slot, (std::vector<bool>{true, true, true, false}));
 }
 
 TEST(AssignModels, RejectsMismatchedCandidates) {

@@ -47,6 +47,7 @@ std::string SceneAlignmentJson(const SceneAlignment& alignment, const std::strin
          {"network_pose", PoseJson(object.network_pose)},
          {"refinement_score", object.refinement_score},
          {"models_tried", object.models_tried},
+         {"fallback", object.fallback},
          {"cad_center", {object.cad_center.x(), object.cad_center.y(), object.cad_center.z()}}});
   }
   Json skipped = Json::array();
@@ -54,15 +55,18 @@ std::string SceneAlignmentJson(const SceneAlignment& alignment, const std::strin
     skipped.push_back({{"instance_id", s.instance_id}, {"label", s.label}, {"reason", s.reason}});
   }
   const StageSeconds& t = alignment.seconds;
-  const Json document = {
-      {"scan_id", alignment.scan_id},
-      {"method", method},
-      {"objects", objects},
-      {"skipped", skipped},
-      {"seconds",
-       {{"extraction", t.extraction}, {"completion", t.completion}, {"retrieval", t.retrieval},
-        {"symmetry", t.symmetry}, {"alignment", t.alignment}, {"refinement", t.refinement},
-        {"total", t.total}}}};
+  const Json document = {{"scan_id", alignment.scan_id},
+                         {"method", method},
+                         {"objects", objects},
+                         {"skipped", skipped},
+                         {"seconds",
+                          {{"extraction", t.extraction},
+                           {"completion", t.completion},
+                           {"retrieval", t.retrieval},
+                           {"symmetry", t.symmetry},
+                           {"alignment", t.alignment},
+                           {"refinement", t.refinement},
+                           {"total", t.total}}}};
   return document.dump(1);
 }
 
@@ -107,7 +111,8 @@ Image RenderSceneAlignment(const SceneAlignment& alignment, const TriangleMesh& 
   cad_scene.AddPoints(scan_mesh.vertices, colors::kLightGray, 1.0f);
   for (size_t i = 0; i < alignment.objects.size(); ++i) {
     const ObjectAlignment& object = alignment.objects[i];
-    if (!object.completed.empty()) completion_scene.AddPoints(object.completed, ObjectColor(i), 1.2f);
+    if (!object.completed.empty())
+      completion_scene.AddPoints(object.completed, ObjectColor(i), 1.2f);
     TriangleMesh mesh;
     if (PosedModelMesh(object, library, &mesh)) cad_scene.AddMesh(mesh, ObjectColor(i));
   }
@@ -115,15 +120,14 @@ Image RenderSceneAlignment(const SceneAlignment& alignment, const TriangleMesh& 
   const Camera camera = AutoFrame(bounds, 30.0f, 65.0f, panel_width, panel_width * 3 / 4);
   MontageOptions montage;
   montage.title = StrCat(alignment.scan_id, ": ", alignment.objects.size(), " aligned objects");
-  return Compose({scan_scene.Render(camera), completion_scene.Render(camera),
-                  cad_scene.Render(camera)},
-                 {"scan", "completions (CAPCM)", "aligned CAD models"}, montage);
+  return Compose(
+      {scan_scene.Render(camera), completion_scene.Render(camera), cad_scene.Render(camera)},
+      {"scan", "completions (CAPCM)", "aligned CAD models"}, montage);
 }
 
 SceneOutputPaths WriteSceneAlignment(const std::string& out_dir, const SceneAlignment& alignment,
                                      const TriangleMesh& scan_mesh, CadPool& library,
-                                     const std::string& method,
-                                     const SceneOutputOptions& options) {
+                                     const std::string& method, const SceneOutputOptions& options) {
   CAOA_CHECK_INPUT(!alignment.scan_id.empty(), out_dir, "scan without an id");
   const std::string scan_dir = JoinPaths(out_dir, "scans/" + alignment.scan_id);
   CreateDirectories(scan_dir);

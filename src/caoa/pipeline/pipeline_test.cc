@@ -266,6 +266,104 @@ TEST_F(PipelineTest, RankedCategoriesAreRedrawnAmongTheScansModels) {
   EXPECT_GT(objects, 0);
 }
 
+// A fallback (a cluster the segmenter takes for no CAD object) is aligned for a model slot the
+// other objects leave unclaimed, after them; when every slot of its categories is claimed, when
+// switched off, or without the scan's counts, it is skipped.
+TEST_F(PipelineTest, FallbacksTakeOnlyUnclaimedModelSlots) {
+  const std::string appearances_path = dir_->File("world/scan2cad/cad_appearances.json");
+  const CadAppearances appearances = ReadCadAppearances(appearances_path);
+  // Every ground-truth object ranked with its own category; the first object with a category of
+  // the scan is the fallback, and with `claimed` a regular copy of it comes too.
+  std::map<std::string, int> fallback_of_scan;
+  const auto masks = [&](bool claimed) {
+    return [&, claimed](const ScanNetScene& scene) {
+      std::set<std::string> present;
+      for (const auto& [key, count] : appearances.at(scene.scene_id)) {
+        present.insert(key.substr(0, key.find('_')));
+      }
+      ScanObjects objects = ObjectsFromAggregation(scene.instances);
+      ScanObjects ranked;
+      bool fallback_chosen = false;
+      for (ScanObject object : objects.objects) {
+        const std::string own = object.candidate_synsets.front();
+        object.ranking.synsets = {{own, 0.9}};
+        if (!fallback_chosen && present.count(own)) {
+          fallback_chosen = true;
+          fallback_of_scan[scene.scene_id] = object.instance_id;
+          if (claimed) {
+            ScanObject copy = object;
+            copy.instance_id += 1000;
+            ranked.objects.push_back(copy);
+          }
+          object.fallback = true;
+        }
+        ranked.objects.push_back(object);
+      }
+      return ranked;
+    };
+  };
+  // Scan -> (instance, fallback flag) of the aligned objects in output order, and the skip reason
+  // of each scan's fallback.
+  struct Outcome {
+    std::map<std::string, std::vector<std::pair<int, bool>>> aligned;
+    std::map<std::string, std::string> fallback_skipped;
+  };
+  ScopedTempDir out;
+  const auto run = [&](const std::string& name, bool claimed, bool with_counts, bool fill) {
+    AlignJobOptions job = Job(out.File(name));
+    job.masks = MaskSource::kSegmenter;
+    job.segment = masks(claimed);
+    job.outputs.write_render = false;
+    if (with_counts) job.cad_appearances = appearances_path;
+    job.aligner.fill_unclaimed_models = fill;
+    const AlignJobReport report = RunAlignJob(job);
+    EXPECT_TRUE(report.failures.empty()) << report.Summary();
+    Outcome outcome;
+    for (const auto& [scan, models] : appearances) {
+      const Json alignment =
+          ReadJsonFile(JoinPaths(job.out_dir, "scans/" + scan + "/alignment.json"));
+      for (const Json& object : alignment["objects"]) {
+        outcome.aligned[scan].emplace_back(object["instance_id"].get<int>(),
+                                           object["fallback"].get<bool>());
+      }
+      for (const Json& skipped : alignment["skipped"]) {
+        if (skipped["instance_id"].get<int>() == fallback_of_scan[scan]) {
+          outcome.fallback_skipped[scan] = skipped["reason"].get<std::string>();
+        }
+      }
+    }
+    return outcome;
+  };
+
+  Outcome unclaimed = run("unclaimed", false, true, true);
+  int fallbacks_aligned = 0;
+  for (const auto& [scan, aligned] : unclaimed.aligned) {
+    bool seen_fallback = false;
+    for (const auto& [instance, fallback] : aligned) {
+      EXPECT_EQ(fallback, instance == fallback_of_scan[scan]) << scan << " " << instance;
+      if (fallback) ++fallbacks_aligned;
+      EXPECT_TRUE(fallback || !seen_fallback) << scan << ": fallbacks come after the others";
+      seen_fallback = seen_fallback || fallback;
+    }
+  }
+  EXPECT_GT(fallbacks_aligned, 0);
+
+  Outcome claimed = run("claimed", true, true, true);
+  for (const auto& [scan, instance] : fallback_of_scan) {
+    for (const auto& [aligned, fallback] : claimed.aligned[scan]) {
+      EXPECT_FALSE(fallback) << scan << " " << aligned;
+    }
+    EXPECT_NE(claimed.fallback_skipped[scan].find("no CAD object"), std::string::npos) << scan;
+  }
+  for (const auto& [with_counts, fill] : {std::pair(true, false), std::pair(false, true)}) {
+    Outcome skipped = run(StrCat("off_", with_counts, fill), false, with_counts, fill);
+    for (const auto& [scan, instance] : fallback_of_scan) {
+      for (const auto& [aligned, fallback] : skipped.aligned[scan]) EXPECT_FALSE(fallback);
+      EXPECT_NE(skipped.fallback_skipped[scan].find("no CAD object"), std::string::npos) << scan;
+    }
+  }
+}
+
 TEST_F(PipelineTest, AblationsAndShardsUseTheirOwnWeightsAndScans) {
   ScopedTempDir out;
   AlignJobOptions job = Job(out.path());

@@ -20,7 +20,8 @@ namespace caoa {
 // synset is less probable than no CAD object at all.
 constexpr double kDefaultRunnerUpRatio = 0.3;
 struct CategoryRanking {
-  std::vector<std::pair<std::string, double>> synsets;  // (synset, probability), most probable first.
+  std::vector<std::pair<std::string, double>>
+      synsets;                    // (synset, probability), most probable first.
   double none_probability = 0.0;  // That the object has no CAD category.
   double runner_up_ratio = kDefaultRunnerUpRatio;
   // The candidates among the synsets in `allowed` (null: all of them), most probable first. With
@@ -41,6 +42,10 @@ struct ScanObject {
   // aligner redraws them among the categories of the scan's candidate models. Empty:
   // candidate_synsets are final.
   CategoryRanking ranking;
+  // A cluster the classifier takes for no CAD object: it is aligned only for a model slot of the
+  // scan that the other objects leave unclaimed (AlignerOptions::fill_unclaimed_models), with the
+  // categories of its ranking whatever ranking.none_probability says.
+  bool fallback = false;
   double confidence = 1.0;
   std::vector<int> vertices;  // Indices into the scan's vertices.
 };
