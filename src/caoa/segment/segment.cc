@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdint>
 #include <iterator>
+#include <limits>
+#include <map>
+#include <memory>
 #include <numeric>
 #include <type_traits>
 #include <unordered_map>
@@ -79,6 +82,11 @@ void VisitOptions(Options& o, Visit visit) {
   visit("split_min_upper_points", o.split.min_upper_points);
   visit("split_cluster_radius_m", o.split.cluster_radius_m);
   visit("split_threshold", o.split_threshold);
+  visit("absorb_fragments", o.absorb_fragments);
+  visit("absorb_below_gap_m", o.absorb_below_gap_m);
+  visit("absorb_below_margin_m", o.absorb_below_margin_m);
+  visit("absorb_radius_m", o.absorb_radius_m);
+  visit("absorb_margin_m", o.absorb_margin_m);
 }
 
 Json OptionsToJson(const SegmenterOptions& options) {
@@ -228,6 +236,88 @@ std::vector<std::vector<int>> MergeStackedClusters(const Points& points,
 
 }  // namespace
 
+std::vector<SegmentedInstance> AbsorbFragments(const Points& points,
+                                               std::vector<SegmentedInstance> instances,
+                                               const SegmenterOptions& options) {
+  struct Box {
+    Eigen::Vector3f lo, hi;
+    bool Holds(const Box& inner, double margin) const {
+      return inner.lo.x() >= lo.x() - margin && inner.lo.y() >= lo.y() - margin &&
+             inner.hi.x() <= hi.x() + margin && inner.hi.y() <= hi.y() + margin;
+    }
+  };
+  std::vector<Box> boxes;
+  for (const SegmentedInstance& instance : instances) {
+    Box box{Eigen::Vector3f::Constant(std::numeric_limits<float>::max()),
+            Eigen::Vector3f::Constant(std::numeric_limits<float>::lowest())};
+    for (int v : instance.vertices) {
+      box.lo = box.lo.cwiseMin(points[v]);
+      box.hi = box.hi.cwiseMax(points[v]);
+    }
+    boxes.push_back(box);
+  }
+  std::map<size_t, std::unique_ptr<KdTree>> trees;  // Object clusters' points, built on demand.
+  std::vector<int> absorbed_into(instances.size(), -1);
+  for (size_t f = 0; f < instances.size(); ++f) {
+    if (!instances[f].synset.empty()) continue;
+    const Box& fragment = boxes[f];
+    int best = -1;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (size_t o = 0; o < instances.size(); ++o) {
+      if (instances[o].synset.empty() ||
+          instances[o].vertices.size() < instances[f].vertices.size()) {
+        continue;
+      }
+      const Box& object = boxes[o];
+      const double gap = object.lo.z() - fragment.hi.z();
+      if (gap >= -0.02 && gap <= options.absorb_below_gap_m &&
+          object.Holds(fragment, options.absorb_below_margin_m)) {
+        if (gap < best_distance) {
+          best_distance = std::max(gap, 0.0);
+          best = static_cast<int>(o);
+        }
+        continue;
+      }
+      if (!object.Holds(fragment, options.absorb_margin_m) ||
+          fragment.hi.z() > object.hi.z() + options.absorb_margin_m) {
+        continue;
+      }
+      auto& tree = trees[o];
+      if (!tree) {
+        Points object_points;
+        for (int v : instances[o].vertices) object_points.push_back(points[v]);
+        tree = std::make_unique<KdTree>(std::move(object_points));
+      }
+      for (int v : instances[f].vertices) {
+        float squared = 0.0f;
+        if (tree->Nearest(points[v], &squared) < 0) continue;
+        const double distance = std::sqrt(static_cast<double>(squared));
+        if (distance <= options.absorb_radius_m && distance < best_distance) {
+          best_distance = distance;
+          best = static_cast<int>(o);
+        }
+      }
+    }
+    absorbed_into[f] = best;
+  }
+  std::vector<SegmentedInstance> kept;
+  for (size_t i = 0; i < instances.size(); ++i) {
+    if (absorbed_into[i] >= 0) continue;
+    SegmentedInstance instance = std::move(instances[i]);
+    for (size_t f = 0; f < absorbed_into.size(); ++f) {
+      if (absorbed_into[f] != static_cast<int>(i)) continue;
+      instance.vertices.insert(instance.vertices.end(), instances[f].vertices.begin(),
+                               instances[f].vertices.end());
+    }
+    std::sort(instance.vertices.begin(), instance.vertices.end());
+    kept.push_back(std::move(instance));
+  }
+  std::sort(kept.begin(), kept.end(), [](const SegmentedInstance& a, const SegmentedInstance& b) {
+    return a.vertices.front() < b.vertices.front();
+  });
+  return kept;
+}
+
 void SegmenterOptions::Check() const {
   structure.Check();
   split.Check();
@@ -245,6 +335,10 @@ void SegmenterOptions::Check() const {
           "stack_covered_share must be in (0, 1]");
   require(segment_structure_share > 0 && segment_structure_share <= 1,
           "segment_structure_share must be in (0, 1]");
+  for (const double distance :
+       {absorb_below_gap_m, absorb_below_margin_m, absorb_radius_m, absorb_margin_m}) {
+    require(distance >= 0 && distance <= 1.0, "absorb distances must be in [0, 1] m");
+  }
 }
 
 ClusterProposals ProposeClusters(const Points& scan_vertices, const Segmentation* over_segmentation,
@@ -414,6 +508,9 @@ std::vector<SegmentedInstance> InstanceSegmenter::Segment(
     std::stable_sort(instance.ranked_synsets.begin(), instance.ranked_synsets.end(),
                      [](const auto& a, const auto& b) { return a.second > b.second; });
     out.push_back(std::move(instance));
+  }
+  if (options_.absorb_fragments) {
+    out = AbsorbFragments(scan_vertices, std::move(out), options_);
   }
   return out;
 }

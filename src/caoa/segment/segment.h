@@ -8,9 +8,11 @@
 //      segment is one unit, and segments that are mostly structure are dropped;
 //   3. classification: a random forest (forest.h) on shape features (features.h) gives each
 //      cluster a CAD category (a ShapeNet synset) or "none" (clutter: books, cups, pillows; and
-//      fragments or merges that are no single object).
+//      fragments or merges that are no single object);
+//   4. fragments classified "none" that lie below an object cluster in its footprint (chair legs
+//      cut off at the unobserved underside of the seat) or touch it inside its footprint join it.
 //
-// The trained model is one small JSON file holding the options of steps 1-2, the class list, the
+// The trained model is one small JSON file holding the options of steps 1-4, the class list, the
 // feature names and the forest. Training reads a folder of ScanNet-layout scans with
 // S2C-Completion annotations (a simulated world: <world>/scans, <world>/s2c_completion).
 #pragma once
@@ -54,6 +56,15 @@ struct SegmenterOptions {
   bool split_supported = true;
   SupportSplitOptions split;
   double split_threshold = 0.5;
+  // Step 4: fragments classified as no CAD object join an object cluster: one they lie entirely
+  // below (at most absorb_below_gap_m) within its footprint grown by absorb_below_margin_m, or
+  // one whose footprint grown by absorb_margin_m holds them, no higher than its top, within
+  // absorb_radius_m of its points.
+  bool absorb_fragments = true;
+  double absorb_below_gap_m = 0.3;
+  double absorb_below_margin_m = 0.12;
+  double absorb_radius_m = 0.08;
+  double absorb_margin_m = 0.05;
   void Check() const;  // Throws InputError.
 };
 
@@ -65,6 +76,17 @@ struct SegmentedInstance {
   // let `caoa align` consider a second category when the classifier hesitates.
   std::vector<std::pair<std::string, double>> ranked_synsets;
 };
+
+// Step 4: a cluster the classifier takes for no CAD object joins an object cluster (at least as
+// large) that it belongs to by its place: entirely below it within absorb_below_gap_m and inside
+// its footprint grown by absorb_below_margin_m (the legs and swivel bases of chairs, whose
+// connection to the seat, its unobserved underside, is missing: on the val world 15% of the
+// chairs' vertices were in such fragments), or inside its footprint grown by absorb_margin_m, no
+// higher than its top and within absorb_radius_m of its points (armrests, side parts). The
+// closest such object takes it and keeps its class. The result is ordered by smallest vertex.
+std::vector<SegmentedInstance> AbsorbFragments(const Points& points,
+                                               std::vector<SegmentedInstance> instances,
+                                               const SegmenterOptions& options);
 
 // Steps 1 and 2: the clusters (each ascending, at least min_cluster_points; clusters ordered by
 // their smallest vertex), and what they were computed from.

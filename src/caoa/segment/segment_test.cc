@@ -168,6 +168,51 @@ TEST(Clustering, SeparatedObjectsBecomeSeparateClusters) {
   }
 }
 
+// Step 4 on hand-made clusters: a chair's upper part (seat and back, 0.45-0.9 m) with its legs
+// cut off below (0.02-0.3 m) as a "none" fragment, an armrest beside it, a box on the floor next
+// to it and a lamp shade above it (both "none" and outside the rules).
+TEST(Clustering, FragmentsBelowOrTouchingAnObjectJoinIt) {
+  Points points;
+  const auto add_box = [&points](Eigen::Vector3f lo, Eigen::Vector3f hi, float step) {
+    std::vector<int> vertices;
+    for (float x = lo.x(); x <= hi.x() + 1e-6f; x += step) {
+      for (float y = lo.y(); y <= hi.y() + 1e-6f; y += step) {
+        for (float z = lo.z(); z <= hi.z() + 1e-6f; z += step) {
+          vertices.push_back(static_cast<int>(points.size()));
+          points.emplace_back(x, y, z);
+        }
+      }
+    }
+    return vertices;
+  };
+  const std::vector<int> upper = add_box({0, 0, 0.45f}, {0.5f, 0.5f, 0.9f}, 0.05f);
+  const std::vector<int> legs = add_box({-0.05f, -0.05f, 0.02f}, {0.55f, 0.55f, 0.3f}, 0.1f);
+  const std::vector<int> armrest = add_box({0.52f, 0.1f, 0.5f}, {0.54f, 0.4f, 0.6f}, 0.02f);
+  const std::vector<int> floor_box = add_box({0.9f, 0, 0.02f}, {1.1f, 0.2f, 0.2f}, 0.05f);
+  const std::vector<int> shade = add_box({0.1f, 0.1f, 1.3f}, {0.3f, 0.3f, 1.4f}, 0.05f);
+  std::vector<SegmentedInstance> instances = {{upper, "03001627", 0.9, {}},
+                                              {legs, "", 0.6, {}},
+                                              {armrest, "", 0.7, {}},
+                                              {floor_box, "", 0.8, {}},
+                                              {shade, "", 0.8, {}}};
+  SegmenterOptions options;
+  const std::vector<SegmentedInstance> out = AbsorbFragments(points, instances, options);
+  ASSERT_EQ(out.size(), 3u);
+  std::vector<int> chair = upper;
+  chair.insert(chair.end(), legs.begin(), legs.end());
+  chair.insert(chair.end(), armrest.begin(), armrest.end());
+  std::sort(chair.begin(), chair.end());
+  EXPECT_EQ(out[0].vertices, chair);
+  EXPECT_EQ(out[0].synset, "03001627");
+  EXPECT_EQ(out[1].vertices, floor_box);
+  EXPECT_EQ(out[2].vertices, shade);
+  // Tighter rules keep the legs (0.15 m below the seat) and the armrest (outside the seat's
+  // footprint by 0.04 m) apart.
+  options.absorb_below_gap_m = 0.1;
+  options.absorb_margin_m = 0.0;
+  EXPECT_EQ(AbsorbFragments(points, instances, options).size(), 5u);
+}
+
 TEST(Clustering, SegmentsMostlyOnStructureAreDropped) {
   SyntheticRoom room = MakeSyntheticRoom();
   // A thin strip 4 to 5 cm in front of a wall (noise beyond the margin) in the wall's segment.
@@ -632,6 +677,9 @@ TEST(Options, ChecksThrowInputError) {
   EXPECT_THROW(options.Check(), InputError);
   options = SegmenterOptions();
   options.split.band_m = -1;
+  EXPECT_THROW(options.Check(), InputError);
+  options = SegmenterOptions();
+  options.absorb_radius_m = -0.1;
   EXPECT_THROW(options.Check(), InputError);
   SegmenterTrainOptions train;
   EXPECT_THROW(train.Check(), InputError);  // No world.
