@@ -7,15 +7,15 @@ percent() {
 }
 
 # align_and_score WORLD MODELS DIR CACHE LOG LABEL [align flags...]: `caoa align` into DIR/align
-# (MODELS "" = the shipped weights), then `caoa eval` into DIR/eval.json (written under a
-# temporary name and renamed); both commands' output goes to LOG.
+# (MODELS "" = the shipped weights; masks $MASKS, ground truth by default), then `caoa eval` into
+# DIR/eval.json (written under a temporary name and renamed); both commands' output goes to LOG.
 align_and_score() {
   local world=$1 models=$2 dir=$3 cache=$4 log=$5 label=$6
   shift 6
   local models_flag=()
   [ -n "$models" ] && models_flag=(--models "$models")
   "$CAOA" align --scans "$world/scans" --library "$world/shapenet" "${models_flag[@]}" \
-    --out "$dir/align" --masks gt --cad-appearances "$world/scan2cad/cad_appearances.json" "$@" \
+    --out "$dir/align" --masks "${MASKS:-gt}" --cad-appearances "$world/scan2cad/cad_appearances.json" "$@" \
     --cache-dir "$cache" --threads "$THREADS" --no-render --quiet >"$log" 2>&1
   "$CAOA" eval --annotations "$world/scan2cad/full_annotations.json" \
     --appearances "$world/scan2cad/cad_appearances.json" --predictions "$dir/align/predictions" \
