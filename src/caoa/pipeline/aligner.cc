@@ -109,7 +109,8 @@ struct ObjectWork {
   const ScanObject* object = nullptr;
   Points points, context;
   std::vector<std::string> pool;  // Candidate model keys.
-  // Its one candidate category when it has one (what it claims of the scan's model slots).
+  // Its first (most probable) candidate synset: the category whose model slots it is counted
+  // against when fallbacks are admitted.
   std::string leading_synset;
   bool fallback = false;  // ScanObject::fallback, admitted for an unclaimed slot.
   Points completed;
@@ -247,11 +248,7 @@ struct SceneAligner::Impl {
     return pool;
   }
 
-  // Fallback objects (ScanObject::fallback, and ranked objects whose categories that the scan has
-  // are less probable than no CAD object), after the others: only with counted candidate models,
-  // and only for the categories that have more model slots than objects leading with them (the
-  // slots the others leave unclaimed), the most probable fallbacks first. A fallback's categories
-  // are drawn whatever the probability of no CAD object.
+  // A fallback's categories are drawn whatever the probability of no CAD object.
   static CategoryRanking RankingOfFallback(const ScanObject& object) {
     CategoryRanking ranking = object.ranking;
     ranking.none_probability = 0.0;
@@ -298,6 +295,10 @@ struct SceneAligner::Impl {
     return chosen;
   }
 
+  // Appends the fallback objects (ScanObject::fallback, and ranked objects whose categories that
+  // the scan has are less probable than no CAD object) to `work`, after the others: only with
+  // counted candidate models, and only for the categories that have more model slots than objects
+  // leading with them (the slots the others leave unclaimed), the most probable fallbacks first.
   template <typename Extract, typename Skip>
   void AddFallbacks(const std::vector<const ScanObject*>& fallbacks,
                     const std::vector<std::string>& candidate_models, const Extract& extract,
