@@ -66,9 +66,7 @@ std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(const std::st
         // No CAD object: a fallback for the scan's unclaimed model slots (aligner.h), with the
         // categories it would have if it were one.
         object.fallback = true;
-        CategoryRanking as_object = object.ranking;
-        as_object.none_probability = 0.0;
-        object.candidate_synsets = as_object.Candidates();
+        object.candidate_synsets = object.ranking.CandidatesAsObject();
         if (object.candidate_synsets.empty()) {
           objects.skipped.push_back(
               {static_cast<int>(k), "segmenter", "classified as no CAD object"});

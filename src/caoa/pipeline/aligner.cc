@@ -248,13 +248,6 @@ struct SceneAligner::Impl {
     return pool;
   }
 
-  // A fallback's categories are drawn whatever the probability of no CAD object.
-  static CategoryRanking RankingOfFallback(const ScanObject& object) {
-    CategoryRanking ranking = object.ranking;
-    ranking.none_probability = 0.0;
-    return ranking;
-  }
-
   // AssignModels in two rounds: the objects with all of `counts`, then the fallbacks with the slots
   // left (a fallback that gets none is given ""), so a fallback never takes a model from another.
   static std::vector<std::string> AssignInRounds(const std::vector<ModelCandidates>& candidates,
@@ -325,8 +318,7 @@ struct SceneAligner::Impl {
     std::vector<std::pair<double, const ScanObject*>> ranked;
     const std::set<std::string> open_at_start = open_categories();
     for (const ScanObject* object : fallbacks) {
-      const std::vector<std::string> synsets =
-          RankingOfFallback(*object).Candidates(&open_at_start);
+      const std::vector<std::string> synsets = object->ranking.CandidatesAsObject(&open_at_start);
       ranked.emplace_back(synsets.empty() ? 0.0 : object->ranking.Probability(synsets.front()),
                           object);
     }
@@ -335,7 +327,7 @@ struct SceneAligner::Impl {
     for (const auto& [probability, object] : ranked) {
       const std::set<std::string> open = open_categories();
       const std::vector<std::string> synsets =
-          open.empty() ? std::vector<std::string>() : RankingOfFallback(*object).Candidates(&open);
+          open.empty() ? std::vector<std::string>() : object->ranking.CandidatesAsObject(&open);
       if (synsets.empty()) {
         skip(*object, "classified as no CAD object");
         continue;

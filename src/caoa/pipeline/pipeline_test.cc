@@ -566,6 +566,7 @@ TEST(ScanObjectsTest, CategoryCandidatesFollowTheRankingTheSceneAndNone) {
   EXPECT_EQ(ranking.Candidates(&without_a), (Synsets{"b", "c"}));  // The best present one leads.
   const std::set<std::string> only_d = {"d"};
   EXPECT_TRUE(ranking.Candidates(&only_d).empty());  // 0.05 < the 0.15 of no CAD object.
+  EXPECT_EQ(ranking.CandidatesAsObject(&only_d), (Synsets{"d"}));
   ranking.none_probability = 0.04;
   EXPECT_EQ(ranking.Candidates(&only_d), (Synsets{"d"}));
   ranking.runner_up_ratio = 1e-3;

@@ -26,6 +26,13 @@ std::vector<std::string> CategoryRanking::Candidates(const std::set<std::string>
   return candidates;
 }
 
+std::vector<std::string> CategoryRanking::CandidatesAsObject(
+    const std::set<std::string>* allowed) const {
+  CategoryRanking as_object = *this;
+  as_object.none_probability = 0.0;
+  return as_object.Candidates(allowed);
+}
+
 double CategoryRanking::Probability(const std::string& synset) const {
   for (const auto& [ranked, probability] : synsets) {
     if (ranked == synset) return probability;

@@ -20,8 +20,8 @@ namespace caoa {
 // synset is less probable than no CAD object at all.
 constexpr double kDefaultRunnerUpRatio = 0.3;
 struct CategoryRanking {
-  std::vector<std::pair<std::string, double>>
-      synsets;                    // (synset, probability), most probable first.
+  // (synset, probability), most probable first.
+  std::vector<std::pair<std::string, double>> synsets;
   double none_probability = 0.0;  // That the object has no CAD category.
   double runner_up_ratio = kDefaultRunnerUpRatio;
   // The candidates among the synsets in `allowed` (null: all of them), most probable first. With
@@ -29,6 +29,8 @@ struct CategoryRanking {
   // the most probable category that it has is taken instead (the scene's prior). Empty when no
   // ranked synset is allowed or the object is dropped.
   std::vector<std::string> Candidates(const std::set<std::string>* allowed = nullptr) const;
+  // The same whatever the probability of no CAD object (the categories of a fallback).
+  std::vector<std::string> CandidatesAsObject(const std::set<std::string>* allowed = nullptr) const;
   double Probability(const std::string& synset) const;  // 0 when not ranked.
   void Check() const;  // Throws InputError for a ratio <= 0 or a probability outside [0, 1].
 };
