@@ -239,28 +239,29 @@ std::vector<std::vector<int>> MergeStackedClusters(const Points& points,
 std::vector<SegmentedInstance> AbsorbFragments(const Points& points,
                                                std::vector<SegmentedInstance> instances,
                                                const SegmenterOptions& options) {
-  struct Box {
-    Eigen::Vector3f lo, hi;
-    bool Holds(const Box& inner, double margin) const {
-      return inner.lo.x() >= lo.x() - margin && inner.lo.y() >= lo.y() - margin &&
-             inner.hi.x() <= hi.x() + margin && inner.hi.y() <= hi.y() + margin;
-    }
+  const auto gather = [&points](const std::vector<int>& vertices) {
+    Points gathered;
+    gathered.reserve(vertices.size());
+    for (int v : vertices) gathered.push_back(points[v]);
+    return gathered;
   };
-  std::vector<Box> boxes;
+  // Whether the footprint of `outer` grown by `margin` holds that of `inner`.
+  const auto footprint_holds = [](const Aabb& outer, const Aabb& inner, double margin) {
+    return inner.min.x() >= outer.min.x() - margin && inner.min.y() >= outer.min.y() - margin &&
+           inner.max.x() <= outer.max.x() + margin && inner.max.y() <= outer.max.y() + margin;
+  };
+  std::vector<Aabb> boxes;
   for (const SegmentedInstance& instance : instances) {
-    Box box{Eigen::Vector3f::Constant(std::numeric_limits<float>::max()),
-            Eigen::Vector3f::Constant(std::numeric_limits<float>::lowest())};
-    for (int v : instance.vertices) {
-      box.lo = box.lo.cwiseMin(points[v]);
-      box.hi = box.hi.cwiseMax(points[v]);
-    }
+    Aabb box;
+    for (int v : instance.vertices) box.Extend(points[v]);
     boxes.push_back(box);
   }
   std::map<size_t, std::unique_ptr<KdTree>> trees;  // Object clusters' points, built on demand.
   std::vector<int> absorbed_into(instances.size(), -1);
   for (size_t f = 0; f < instances.size(); ++f) {
-    if (!instances[f].synset.empty()) continue;
-    const Box& fragment = boxes[f];
+    if (!instances[f].synset.empty() || instances[f].vertices.empty()) continue;
+    const Aabb& fragment = boxes[f];
+    const Points fragment_points = gather(instances[f].vertices);
     int best = -1;
     double best_distance = std::numeric_limits<double>::infinity();
     for (size_t o = 0; o < instances.size(); ++o) {
@@ -268,34 +269,30 @@ std::vector<SegmentedInstance> AbsorbFragments(const Points& points,
           instances[o].vertices.size() < instances[f].vertices.size()) {
         continue;
       }
-      const Box& object = boxes[o];
-      const double gap = object.lo.z() - fragment.hi.z();
+      const Aabb& object = boxes[o];
+      const double gap = object.min.z() - fragment.max.z();
       if (gap >= -0.02 && gap <= options.absorb_below_gap_m &&
-          object.Holds(fragment, options.absorb_below_margin_m)) {
+          footprint_holds(object, fragment, options.absorb_below_margin_m)) {
         if (gap < best_distance) {
           best_distance = std::max(gap, 0.0);
           best = static_cast<int>(o);
         }
         continue;
       }
-      if (!object.Holds(fragment, options.absorb_margin_m) ||
-          fragment.hi.z() > object.hi.z() + options.absorb_margin_m) {
+      if (!footprint_holds(object, fragment, options.absorb_margin_m) ||
+          fragment.max.z() > object.max.z() + options.absorb_margin_m) {
         continue;
       }
       auto& tree = trees[o];
-      if (!tree) {
-        Points object_points;
-        for (int v : instances[o].vertices) object_points.push_back(points[v]);
-        tree = std::make_unique<KdTree>(std::move(object_points));
-      }
-      for (int v : instances[f].vertices) {
-        float squared = 0.0f;
-        if (tree->Nearest(points[v], &squared) < 0) continue;
-        const double distance = std::sqrt(static_cast<double>(squared));
-        if (distance <= options.absorb_radius_m && distance < best_distance) {
-          best_distance = distance;
-          best = static_cast<int>(o);
-        }
+      if (!tree) tree = std::make_unique<KdTree>(gather(instances[o].vertices));
+      std::vector<float> squared;
+      tree->NearestAllWithin(fragment_points, static_cast<float>(options.absorb_radius_m), nullptr,
+                             &squared);
+      const float closest = *std::min_element(squared.begin(), squared.end());
+      const double distance = std::sqrt(static_cast<double>(closest));
+      if (distance < best_distance) {  // Infinite when no point is within the radius.
+        best_distance = distance;
+        best = static_cast<int>(o);
       }
     }
     absorbed_into[f] = best;
