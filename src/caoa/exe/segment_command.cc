@@ -37,6 +37,17 @@ Json ReportJson(const SegmenterTrainReport& report) {
           {"forest_nodes", report.forest_nodes}};
 }
 
+// What `caoa simulate` wrote into <world>/world.json (seed, scene count and first index, CAD
+// split, frames: enough to simulate the world again), without its statistics table; null for a
+// world without one (real data).
+Json WorldParameters(const std::string& world_dir) {
+  const std::string path = JoinPaths(world_dir, "world.json");
+  if (!FileExists(path)) return nullptr;
+  Json parameters = ReadJsonFile(path);
+  if (parameters.is_object()) parameters.erase("statistics_markdown");
+  return parameters;
+}
+
 int RunTrainSegmenterImpl(int argc, char** argv) {
   SegmenterTrainOptions train;
   SegmenterEvalOptions eval;
@@ -104,8 +115,14 @@ int RunTrainSegmenterImpl(int argc, char** argv) {
       {"classifier", "random forest (Gini, bootstrap, class-balanced) on " +
                          std::to_string(ClusterFeatureNames().size()) + " cluster shape features"},
       {"classes", segmenter.classes()},
-      {"train", {{"world", train.world_dir}, {"report", ReportJson(report)}}},
-      {"val", {{"world", eval.world_dir}, {"metrics", ParseJsonText(metrics.ToJson(), "")}}}};
+      {"train",
+       {{"world", train.world_dir},
+        {"world_parameters", WorldParameters(train.world_dir)},
+        {"report", ReportJson(report)}}},
+      {"val",
+       {{"world", eval.world_dir},
+        {"world_parameters", WorldParameters(eval.world_dir)},
+        {"metrics", ParseJsonText(metrics.ToJson(), "")}}}};
   WriteFileAtomic(JoinPaths(out_dir, "manifest.json"), manifest.dump(1) + "\n");
   std::printf("model: %s (%llu bytes, sha256 %s)\n", model_path.c_str(),
               static_cast<unsigned long long>(FileSize(model_path)), sha256.c_str());

@@ -64,6 +64,7 @@ void VisitOptions(Options& o, Visit visit) {
   visit("max_wall_gap_m", s.max_wall_gap_m);
   visit("max_behind_share", s.max_behind_share);
   visit("min_room_depth_m", s.min_room_depth_m);
+  visit("wall_end_trim_m", s.wall_end_trim_m);
   visit("min_ceiling_height_m", s.min_ceiling_height_m);
   visit("min_ceiling_points", s.min_ceiling_points);
   visit("structure_seed", s.seed);

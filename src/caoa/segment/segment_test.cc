@@ -124,6 +124,44 @@ TEST(Structure, RemovesFloorAndWallsAndKeepsObjectsIncludingATallCabinet) {
   EXPECT_NEAR(structure.HeightAboveFloor(Vector3f(1, 1, 0.5f)), 0.5, 0.01);
 }
 
+// An L-shaped room: the 4 x 5 m rectangle without its [2.5, 4] x [3, 5] corner. The two walls of
+// the notch meet at a reflex corner, where the adjoining wall and the other wing's floor lie
+// behind each one's plane just past its end; they are walls all the same, and a cabinet standing
+// against one of them stays an object.
+TEST(Structure, RemovesTheWallsOfAnLShapedRoom) {
+  Rng rng(7);
+  SyntheticRoom room;
+  const float h = 2.6f;
+  const auto wall = [&](const Vector3f& from, const Vector3f& along) {
+    AddRectangle(from, along, Vector3f(0, 0, h), kWallPart, &rng, &room);
+  };
+  AddRectangle(Vector3f(0, 0, 0), Vector3f(2.5f, 0, 0), Vector3f(0, 5, 0), kFloorPart, &rng, &room);
+  AddRectangle(Vector3f(2.5f, 0, 0), Vector3f(1.5f, 0, 0), Vector3f(0, 3, 0), kFloorPart, &rng,
+               &room);
+  wall(Vector3f(0, 0, 0), Vector3f(4, 0, 0));
+  wall(Vector3f(0, 0, 0), Vector3f(0, 5, 0));
+  wall(Vector3f(0, 5, 0), Vector3f(2.5f, 0, 0));
+  wall(Vector3f(4, 0, 0), Vector3f(0, 3, 0));
+  wall(Vector3f(2.5f, 3, 0), Vector3f(0, 2, 0));    // Notch wall x = 2.5.
+  wall(Vector3f(2.5f, 3, 0), Vector3f(1.5f, 0, 0));  // Notch wall y = 3.
+  // A cabinet 5 cm in front of the notch wall x = 2.5 (its +x face against it).
+  AddBox(Vector3f(2.05f, 3.6f, 0), Vector3f(2.45f, 4.4f, 1.2f), kCabinet, true, &rng, &room);
+  const Points normals = EstimateNormals(room.points, 16);
+  const StructureResult structure = RemoveStructure(room.points, normals, StructureOptions());
+  // The notch wall found first marks the other's points (behind it, near its end) as outside:
+  // structure all the same.
+  EXPECT_GE(structure.walls.size(), 5u);
+  EXPECT_GT(ShareWithClass(structure, room.Indices(kWallPart), false), 0.98);
+  EXPECT_GT(ShareWithClass(structure, room.Indices(kFloorPart), false), 0.99);
+  EXPECT_GT(ShareWithClass(structure, room.Indices(kCabinet), true), 0.9);
+  // Without the end trim the notch walls fail the nothing-behind test.
+  StructureOptions untrimmed;
+  untrimmed.wall_end_trim_m = 0.0;
+  const StructureResult before = RemoveStructure(room.points, normals, untrimmed);
+  EXPECT_EQ(before.walls.size(), 4u);
+  EXPECT_LT(ShareWithClass(before, room.Indices(kWallPart), false), 0.9);
+}
+
 TEST(Structure, IsDeterministicAndHandlesEmptyAndTinyInputs) {
   const SyntheticRoom room = MakeSyntheticRoom();
   const Points normals = EstimateNormals(room.points, 16);
@@ -680,6 +718,9 @@ TEST(Options, ChecksThrowInputError) {
   EXPECT_THROW(options.Check(), InputError);
   options = SegmenterOptions();
   options.absorb_radius_m = -0.1;
+  EXPECT_THROW(options.Check(), InputError);
+  options = SegmenterOptions();
+  options.structure.wall_end_trim_m = -0.1;
   EXPECT_THROW(options.Check(), InputError);
   SegmenterTrainOptions train;
   EXPECT_THROW(train.Check(), InputError);  // No world.

@@ -152,6 +152,7 @@ void StructureOptions::Check() const {
   require(min_wall_bin_height_m >= 0 && max_wall_gap_m >= 0, "wall bins");
   require(max_behind_share >= 0 && max_behind_share <= 1, "max_behind_share must be in [0, 1]");
   require(min_room_depth_m >= 0, "min_room_depth_m must be >= 0");
+  require(wall_end_trim_m >= 0 && wall_end_trim_m <= 1.0, "wall_end_trim_m must be in [0, 1]");
   require(min_ceiling_height_m > 0 && min_ceiling_points >= 3, "ceiling height / points");
 }
 
@@ -359,10 +360,20 @@ StructureResult RemoveStructure(const Points& points, const Points& normals,
       }
       return false;
     };
-    // The room is on the side with more points (of any class: the floor spans the room).
+    // The room is on the side with more points (of any class: the floor spans the room). Only
+    // the extent less wall_end_trim_m at both ends counts here: at a reflex corner of an L-shaped
+    // room the adjoining wall and the other wing's floor lie behind the plane past the wall's end.
+    const double trim = options.wall_end_trim_m;
+    auto in_interior = [&](int i) {
+      const double s = along(i);
+      for (const auto& [start, end] : intervals) {
+        if (s >= start - 0.05 + trim && s <= end + 0.05 - trim) return true;
+      }
+      return false;
+    };
     std::vector<double> front, back;
     for (int i = 0; i < n; ++i) {
-      if (!in_extent(i)) continue;
+      if (!in_interior(i)) continue;
       const double d = plane.SignedDistance(points[i]);
       if (d > options.margin_m) front.push_back(d);
       if (d < -options.margin_m) back.push_back(-d);

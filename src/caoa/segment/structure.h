@@ -54,14 +54,22 @@ struct StructureOptions {
   // through the objects of an L-shaped room's other wing.
   double min_wall_bin_height_m = 0.3;
   double max_wall_gap_m = 1.2;
-  // Within that extent, the points behind a wall (farther than the margin on its emptier side,
-  // points of any class) are at most this share of those in front: walls bound the room, while
+  // Within that extent less wall_end_trim_m at each end, the points behind a wall (farther than
+  // the margin on its emptier side, points of any class) are at most this share of those in
+  // front: walls bound the room, while
   // the front of a tall cabinet has the rest of the cabinet and the wall behind it (measured on
   // the train world: at most 2% for walls, 20% to 140% for fronts accepted by the height test).
   double max_behind_share = 0.05;
   // ... and the points in front (any class, within the extent) reach at least this far from it
   // (90th percentile): from inside a cabinet's front, the "room" is the cabinet's own depth.
   double min_room_depth_m = 1.0;
+  // Left out of those two tests at both ends of the extent (which reaches 5 cm past the wall's
+  // last inliers): at the reflex corner of an L-shaped room the adjoining wall and the floor of
+  // the other wing lie behind the plane just past the wall's end. With 0 (the first segmenter),
+  // the two walls of an L-shaped room's notch failed the test and every object touching them was
+  // merged with them into one cluster (on the val world, 31 clusters in 23 of the 100 rooms held
+  // more than 1,500 vertices of no object; 5 in 3 rooms with 0.25).
+  double wall_end_trim_m = 0.25;
   // The ceiling: a horizontal plane at least this far above the floor with min_ceiling_points
   // inliers; every point above it minus the margin is removed.
   double min_ceiling_height_m = 1.9;
