@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Reproduces the weights in models/caoa (and the ablation weights that `caoa benchmark` needs)
+# Reproduces the weights in models/caoa (and the ablation weights that `caoa benchmark` needs,
+# and the built-in segmenter of models/segmenter)
 # from nothing but this repository, on the CPU. Every step is seeded; each line is the exact
 # command that produced the committed file (see models/caoa/manifest.json for hashes and metrics).
 # The trainings (CAPCM, retrieval, OCAMs) take about 35 minutes on a 2-core machine. Each training resumes from its checkpoint when rerun.
@@ -63,3 +64,10 @@ $CAOA export-weights --checkpoint "$OUT/ocam_mixft_nosem/ocam.ckpt" --out "$MODE
 $CAOA export-weights --checkpoint "$OUT/ocam_partial_nosem/ocam.ckpt" \
     --out "$MODELS/ocam_no_completion_no_sem.pt"
 sha256sum "$MODELS"/*.pt
+# 7. The built-in segmenter (models/segmenter): trained on 900 rooms of the train world, whose
+#    first 150 are $OUT/train (about 20 min to simulate and 4 min to train on 2 cores).
+SEGMENTER=${SEGMENTER:-models/segmenter}
+$CAOA simulate --out "$OUT/train_seg" --world train --scenes 900 --pictures 0 --resume
+$CAOA train segmenter --train-world "$OUT/train_seg" --val-world "$OUT/val" --out "$SEGMENTER" \
+    --seed 1 --threads 2
+sha256sum "$SEGMENTER/segmenter.json"
