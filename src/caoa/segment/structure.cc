@@ -353,27 +353,20 @@ StructureResult RemoveStructure(const Points& points, const Points& normals,
         intervals.emplace_back(start, end);
       }
     }
-    auto in_extent = [&](int i) {
-      const double s = along(i);
-      for (const auto& [start, end] : intervals) {
-        if (s >= start - 0.05 && s <= end + 0.05) return true;
-      }
-      return false;
-    };
-    // The room is on the side with more points (of any class: the floor spans the room). Only
-    // the extent less wall_end_trim_m at both ends counts here: at a reflex corner of an L-shaped
-    // room the adjoining wall and the other wing's floor lie behind the plane past the wall's end.
-    const double trim = options.wall_end_trim_m;
-    auto in_interior = [&](int i) {
+    // Whether point i lies within the extent less `trim` at both ends.
+    auto in_extent = [&](int i, double trim = 0.0) {
       const double s = along(i);
       for (const auto& [start, end] : intervals) {
         if (s >= start - 0.05 + trim && s <= end + 0.05 - trim) return true;
       }
       return false;
     };
+    // The room is on the side with more points (of any class: the floor spans the room). Only
+    // the extent less wall_end_trim_m at both ends counts here: at a reflex corner of an L-shaped
+    // room the adjoining wall and the other wing's floor lie behind the plane past the wall's end.
     std::vector<double> front, back;
     for (int i = 0; i < n; ++i) {
-      if (!in_interior(i)) continue;
+      if (!in_extent(i, options.wall_end_trim_m)) continue;
       const double d = plane.SignedDistance(points[i]);
       if (d > options.margin_m) front.push_back(d);
       if (d < -options.margin_m) back.push_back(-d);

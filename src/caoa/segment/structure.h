@@ -56,12 +56,13 @@ struct StructureOptions {
   double max_wall_gap_m = 1.2;
   // Within that extent less wall_end_trim_m at each end, the points behind a wall (farther than
   // the margin on its emptier side, points of any class) are at most this share of those in
-  // front: walls bound the room, while
-  // the front of a tall cabinet has the rest of the cabinet and the wall behind it (measured on
-  // the train world: at most 2% for walls, 20% to 140% for fronts accepted by the height test).
+  // front: walls bound the room, while the front of a tall cabinet has the rest of the cabinet
+  // and the wall behind it (measured on the train world: at most 2% for walls, 20% to 140% for
+  // fronts accepted by the height test).
   double max_behind_share = 0.05;
-  // ... and the points in front (any class, within the extent) reach at least this far from it
-  // (90th percentile): from inside a cabinet's front, the "room" is the cabinet's own depth.
+  // ... and the points in front (any class, within the same part of the extent) reach at least
+  // this far from it (90th percentile): from inside a cabinet's front, the "room" is the
+  // cabinet's own depth.
   double min_room_depth_m = 1.0;
   // Left out of those two tests at both ends of the extent (which reaches 5 cm past the wall's
   // last inliers): at the reflex corner of an L-shaped room the adjoining wall and the floor of
