@@ -65,7 +65,7 @@ $CAOA export-weights --checkpoint "$OUT/ocam_partial_nosem/ocam.ckpt" \
     --out "$MODELS/ocam_no_completion_no_sem.pt"
 sha256sum "$MODELS"/*.pt
 # 7. The built-in segmenter (models/segmenter): trained on 900 rooms of the train world, whose
-#    first 150 are $OUT/train (about 20 min to simulate and 4 min to train on 2 cores).
+#    first 150 are $OUT/train (about 35 min to simulate and 4 min to train on 2 cores).
 SEGMENTER=${SEGMENTER:-models/segmenter}
 $CAOA simulate --out "$OUT/train_seg" --world train --scenes 900 --pictures 0 --resume
 $CAOA train segmenter --train-world "$OUT/train_seg" --val-world "$OUT/val" --out "$SEGMENTER" \
