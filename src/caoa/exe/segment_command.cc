@@ -78,6 +78,9 @@ int RunTrainSegmenterImpl(int argc, char** argv) {
   train.segmenter.split_supported = !no_split;
   train.num_threads = threads;
   eval.num_threads = threads;
+  // Read first, so that a malformed world.json stops the command before the training.
+  const Json train_world_parameters = WorldParameters(train.world_dir);
+  const Json val_world_parameters = WorldParameters(eval.world_dir);
   CreateDirectories(out_dir);
   const std::string model_path = JoinPaths(out_dir, "segmenter.json");
 
@@ -117,11 +120,11 @@ int RunTrainSegmenterImpl(int argc, char** argv) {
       {"classes", segmenter.classes()},
       {"train",
        {{"world", train.world_dir},
-        {"world_parameters", WorldParameters(train.world_dir)},
+        {"world_parameters", train_world_parameters},
         {"report", ReportJson(report)}}},
       {"val",
        {{"world", eval.world_dir},
-        {"world_parameters", WorldParameters(eval.world_dir)},
+        {"world_parameters", val_world_parameters},
         {"metrics", ParseJsonText(metrics.ToJson(), "")}}}};
   WriteFileAtomic(JoinPaths(out_dir, "manifest.json"), manifest.dump(1) + "\n");
   std::printf("model: %s (%llu bytes, sha256 %s)\n", model_path.c_str(),
