@@ -36,11 +36,31 @@ Eigen::Matrix4d Pose9::MatrixCentered(const Eigen::Vector3d& center) const {
 }
 
 Pose9 Pose9::FromMatrix(const Eigen::Matrix4d& matrix) {
-  Eigen::Matrix3d linear = matrix.topLeftCorner<3, 3>();
+  CAOA_CHECK(matrix.allFinite()) << "non-finite matrix";
+  const Eigen::Matrix3d linear = matrix.topLeftCorner<3, 3>();
   Eigen::Vector3d scale = linear.colwise().norm().transpose();
-  CAOA_CHECK((scale.array() > 1e-12).all() && scale.allFinite())
-      << "degenerate or non-finite matrix";
-  Eigen::Matrix3d rotation = linear * scale.cwiseInverse().asDiagonal();
+  const double largest = scale.maxCoeff();
+  // Real Scan2CAD annotations hold models with one scale component near 1e-12 (flat displays,
+  // 74 models in 58 of the 1,505 S2C scans). Such a pose is valid (the benchmark scores it); the
+  // direction of its nearly zero column is rebuilt from the other two (the cross product of the
+  // other normalised columns), which equals the normalised column wherever that is well defined.
+  constexpr double kFlat = 1e-6;
+  int flat_axis = -1;
+  for (int k = 0; k < 3; ++k) {
+    if (scale[k] > kFlat * largest) continue;
+    CAOA_CHECK(flat_axis < 0 && largest > 0)
+        << "degenerate matrix: more than one axis scaled to (nearly) zero, scale "
+        << scale.transpose();
+    flat_axis = k;
+  }
+  Eigen::Matrix3d rotation;
+  for (int k = 0; k < 3; ++k) {
+    if (k != flat_axis) rotation.col(k) = linear.col(k) / scale[k];
+  }
+  if (flat_axis >= 0) {
+    const int a = (flat_axis + 1) % 3, b = (flat_axis + 2) % 3;
+    rotation.col(flat_axis) = rotation.col(a).cross(rotation.col(b)).normalized();
+  }
   if (rotation.determinant() < 0) {
     scale.x() = -scale.x();
     rotation.col(0) = -rotation.col(0);

@@ -92,6 +92,32 @@ TEST(Pose9, ReflectionKeptInScaleSign) {
   EXPECT_LT(pose.scale.x(), 0);
 }
 
+TEST(Pose9, FlatAxisOfRealAnnotationsDecomposes) {
+  // A display of the real S2C annotations: one scale component near 1e-12.
+  const Pose9 pose(Eigen::Vector3d(0.5, -1, 2), Eigen::Quaterniond(0.9, 0.1, -0.3, 0.2),
+                   Eigen::Vector3d(0.8, 1e-12, 0.6));
+  const Pose9 back = Pose9::FromMatrix(pose.Matrix());
+  EXPECT_TRUE(back.translation.isApprox(pose.translation, 1e-12));
+  EXPECT_NEAR(back.scale.y(), 1e-12, 1e-20);
+  EXPECT_NEAR(RotationErrorDegrees(back.rotation, pose.rotation), 0.0, 1e-4);
+  // An exact zero too, and a flat x or z axis.
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::Vector3d scale(0.8, 1.1, 0.6);
+    scale[axis] = 0.0;
+    const Pose9 flat(pose.translation, pose.rotation, scale);
+    const Pose9 decomposed = Pose9::FromMatrix(flat.Matrix());
+    EXPECT_EQ(decomposed.scale[axis], 0.0);
+    EXPECT_NEAR(RotationErrorDegrees(decomposed.rotation, pose.rotation), 0.0, 1e-4) << axis;
+  }
+  // Two flat axes leave the rotation undefined; NaN is no pose.
+  Eigen::Matrix4d two_flat = Eigen::Matrix4d::Identity();
+  two_flat(0, 0) = two_flat(1, 1) = 1e-14;
+  EXPECT_THROW(Pose9::FromMatrix(two_flat), Error);
+  Eigen::Matrix4d with_nan = Eigen::Matrix4d::Identity();
+  with_nan(0, 3) = NAN;
+  EXPECT_THROW(Pose9::FromMatrix(with_nan), Error);
+}
+
 TEST(RotationError, MatchesAngle) {
   EXPECT_NEAR(RotationErrorDegrees(Eigen::Quaterniond::Identity(), RotationAboutY(M_PI / 6)), 30.0,
               1e-9);
