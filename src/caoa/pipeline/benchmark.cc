@@ -61,21 +61,32 @@ struct RowSpec {
   bool count_assignment = true;
 };
 
+// Row labels: "CAOA networks" is the paper's configuration (OCAM's own pose, every object's most
+// similar model on its own: --no-refine --no-count-assignment); "caoa full" adds what is ours and
+// not in the paper (the upright heading refinement with the fit-based model choice, and the joint
+// assignment of models within each scan's cad_appearances counts).
+constexpr const char kNetworks[] = "CAOA networks";
+constexpr const char kFull[] = "caoa full";
+std::string AblationLabel(const std::string& family, bool completion, bool sem) {
+  return family + (!completion ? " (No Completion)" : sem ? " (w/ CAPCM+SEM)" : " (w/ CAPCM)");
+}
+
 std::vector<RowSpec> RowSpecs(bool baselines) {
   std::vector<RowSpec> specs;
   if (baselines) {
     specs.push_back({"FPFH", AlignMethod::kFpfh, false, false});
     specs.push_back({"SHOT", AlignMethod::kShot, false, false});
   }
-  specs.push_back({"CAOA (No Completion)", AlignMethod::kCaoa, false, false});
-  specs.push_back({"CAOA (w/ CAPCM)", AlignMethod::kCaoa, true, false});
-  specs.push_back({"CAOA (w/ CAPCM+SEM)", AlignMethod::kCaoa, true, true});
-  // OCAM's own poses, to show what the refinement (not in the paper) adds.
-  specs.push_back({"CAOA (w/ CAPCM+SEM), no refinement", AlignMethod::kCaoa, true, true, false});
-  // Every object's model chosen on its own, as before the count assignment (ours, not in the
-  // paper), to show what the assignment adds.
-  specs.push_back(
-      {"CAOA (w/ CAPCM+SEM), no count assignment", AlignMethod::kCaoa, true, true, true, false});
+  for (const bool ours : {false, true}) {
+    for (const auto& [completion, sem] : {std::pair{false, false}, {true, false}, {true, true}}) {
+      specs.push_back({AblationLabel(ours ? kFull : kNetworks, completion, sem), AlignMethod::kCaoa,
+                       completion, sem, /*refine=*/ours, /*count_assignment=*/ours});
+    }
+  }
+  // Each of our two additions switched off alone, to show what each adds.
+  const std::string full = AblationLabel(kFull, true, true);
+  specs.push_back({full + ", no refinement", AlignMethod::kCaoa, true, true, false, true});
+  specs.push_back({full + ", no count assignment", AlignMethod::kCaoa, true, true, true, false});
   return specs;
 }
 
@@ -185,8 +196,11 @@ std::string ChartLabel(const BenchmarkRow& row) {
       label = label.substr(0, at) + short_form;
     }
   }
-  const std::string prefix = "CAOA (";
-  if (label.rfind(prefix, 0) == 0) label = "CAOA " + label.substr(prefix.size());
+  for (const auto& [family, short_form] :
+       {std::pair<std::string, std::string>{std::string(kNetworks) + " (", "nets "},
+        {std::string(kFull) + " (", "full "}}) {
+    if (label.rfind(family, 0) == 0) label = short_form + label.substr(family.size());
+  }
   for (const std::string drop : {"w/ ", ")"}) {
     for (size_t at = label.find(drop); at != std::string::npos; at = label.find(drop)) {
       label.erase(at, drop.size());
@@ -243,23 +257,37 @@ std::vector<std::string> CheckClaims(const std::vector<BenchmarkRow>& rows) {
                   RowLabel(*worse).c_str(), held ? "held" : "not held");
     claims.push_back(text);
   };
-  for (const std::string masks : {"predicted", "gt"}) {
-    claim("completion adds about 15 points (" + masks + " masks)",
-          FindRow(rows, "CAOA (w/ CAPCM)", masks), FindRow(rows, "CAOA (No Completion)", masks),
-          75.83 - 60.92);
-    claim("SEM adds about 2 points (" + masks + " masks)",
-          FindRow(rows, "CAOA (w/ CAPCM+SEM)", masks), FindRow(rows, "CAOA (w/ CAPCM)", masks),
-          77.51 - 75.83);
+  for (const std::string family : {kNetworks, kFull}) {
+    const std::string which = family == kNetworks ? "the paper's configuration" : "ours";
+    for (const std::string masks : {"predicted", "gt"}) {
+      claim(family + " (" + which + "), " + masks + " masks: completion adds about 15 points",
+            FindRow(rows, AblationLabel(family, true, false), masks),
+            FindRow(rows, AblationLabel(family, false, false), masks), 75.83 - 60.92);
+      claim(family + " (" + which + "), " + masks + " masks: SEM adds about 2 points",
+            FindRow(rows, AblationLabel(family, true, true), masks),
+            FindRow(rows, AblationLabel(family, true, false), masks), 77.51 - 75.83);
+    }
+    claim(family + " (" + which + "): ground-truth masks add about 10 points",
+          FindRow(rows, AblationLabel(family, true, true), "gt"),
+          FindRow(rows, AblationLabel(family, true, true), "predicted"), 86.54 - 77.51);
   }
-  claims.push_back(
-      "our addition, not in the paper: the upright heading refinement after OCAM; its effect is "
-      "the difference between the rows with and without \"no refinement\"");
-  claims.push_back(
-      "our addition, not in the paper: the joint assignment of models within each scan's "
-      "cad_appearances counts (the benchmark skips a model's predictions beyond its count); its "
-      "effect is the difference between the rows with and without \"no count assignment\"");
-  claim("ground-truth masks add about 10 points", FindRow(rows, "CAOA (w/ CAPCM+SEM)", "gt"),
-        FindRow(rows, "CAOA (w/ CAPCM+SEM)", "predicted"), 86.54 - 77.51);
+  const std::string full = AblationLabel(kFull, true, true);
+  // Our additions, measured the same way (no paper figure to hold them to).
+  for (const auto& [what, row] :
+       {std::pair<std::string, std::string>{"the upright heading refinement", ", no refinement"},
+        {"the count assignment", ", no count assignment"}}) {
+    for (const std::string masks : {"predicted", "gt"}) {
+      const BenchmarkRow* with = FindRow(rows, full, masks);
+      const BenchmarkRow* without = FindRow(rows, full + row, masks);
+      if (with == nullptr || without == nullptr) continue;
+      char text[256];
+      std::snprintf(text, sizeof(text), "our addition, not in the paper: %s adds %+.2f points (%s vs %s)",
+                    what.c_str(),
+                    100.0 * (with->result.InstanceAverage() - without->result.InstanceAverage()),
+                    RowLabel(*with).c_str(), RowLabel(*without).c_str());
+      claims.push_back(text);
+    }
+  }
   claims.push_back(
       "(a claim counts as held when our gain is at least half of the paper's and positive)");
   return claims;
@@ -396,7 +424,14 @@ BenchmarkReport RunBenchmark(const BenchmarkRunOptions& options_in) {
       "![Table 1 chart](benchmark_table1.png)\n\nIn the chart, \"pred\" is the built-in "
       "segmenter's masks, \"GT\" the ground-truth masks, \"raw\" OCAM's own pose without "
       "the upright refinement, and \"free\" every object's model chosen on its own (no count "
-      "assignment).\n\n## The paper's claims\n\n";
+      "assignment); \"nets\" are the CAOA networks rows, \"full\" the caoa full rows.\n\n"
+      "**CAOA networks** is the paper's configuration: OCAM's own pose and each object's most "
+      "similar model chosen on its own (`caoa align --no-refine --no-count-assignment`). "
+      "**caoa full** is what `caoa align` does by default, with two additions that are not in "
+      "the paper: the upright heading refinement with the fit-based choice among the most "
+      "similar models, and the joint assignment of models within each scan's cad_appearances "
+      "counts. Compare the paper's rows with the CAOA networks rows.\n\n## The paper's "
+      "claims\n\n";
   for (const std::string& claim : report.claims) md += "- " + claim + "\n";
   if (!report.runtime.empty()) {
     md += "\n## Table 3: runtime per scene (s)\n\n";
