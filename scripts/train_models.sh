@@ -55,6 +55,20 @@ $CAOA train ocam --library "$OUT/train/shapenet" --dataset-dir "$OUT/datasets" \
 $CAOA train ocam --library "$OUT/train/shapenet" --dataset-dir "$OUT/datasets" \
     --dataset-name s2c_train --out "$OUT/ocam_partial_nosem" --epochs 40 --lr 5e-4 --threads 1 \
     --use-partial
+# Ablations for `caoa align --no-context` and `--no-completion` (with SEM), trained on worlds and
+# datasets generated at commit 8e0145b (2026-12-18): CAPCM with the shipped CAPCM's recipe but no
+# context points, and OCAM on the partial points with the shipped SEM's vectors.
+$CAOA train capcm --data "$OUT/datasets" --name snindoor,s2c_train --val-name s2c_train \
+    --out "$OUT/capcm_noctx_mix" --epochs 15 --batch-size 8 --threads 1 --val-split test \
+    --max-val-samples 64 --context-points 0
+$CAOA train capcm --data "$OUT/datasets" --name s2c_train --out "$OUT/capcm_noctx_ft" \
+    --epochs 15 --batch-size 8 --threads 1 --val-split test --max-val-samples 64 \
+    --schedule cosine --init-weights "$OUT/capcm_noctx_mix/weights.pt" --context-points 0
+$CAOA eval-completion --weights "$OUT/capcm_noctx_ft/weights.pt" --data "$OUT/datasets" \
+    --name s2c_val --split test
+$CAOA train ocam --library "$OUT/train/shapenet" --dataset-dir "$OUT/datasets" \
+    --dataset-name s2c_train --out "$OUT/ocam_partial_sem" --epochs 40 --lr 5e-4 --threads 1 \
+    --use-partial --sem "$OUT/sem_run/sem.ckpt"
 # 6. The models folder.
 cp "$OUT/capcm_mix_long_ft/weights.pt" "$MODELS/capcm.pt"
 $CAOA export-weights --checkpoint "$OUT/sem_run/sem.ckpt" --out "$MODELS/sem.pt"
@@ -63,6 +77,9 @@ $CAOA export-weights --checkpoint "$OUT/ocam_mixft/ocam.ckpt" --out "$MODELS/oca
 $CAOA export-weights --checkpoint "$OUT/ocam_mixft_nosem/ocam.ckpt" --out "$MODELS/ocam_no_sem.pt"
 $CAOA export-weights --checkpoint "$OUT/ocam_partial_nosem/ocam.ckpt" \
     --out "$MODELS/ocam_no_completion_no_sem.pt"
+cp "$OUT/capcm_noctx_ft/weights.pt" "$MODELS/capcm_no_context.pt"
+$CAOA export-weights --checkpoint "$OUT/ocam_partial_sem/ocam.ckpt" \
+    --out "$MODELS/ocam_no_completion.pt"
 sha256sum "$MODELS"/*.pt
 # 7. The built-in segmenter (models/segmenter): trained on 900 rooms of the train world, whose
 #    first 150 are $OUT/train (about 35 min to simulate and 4 min to train on 2 cores).

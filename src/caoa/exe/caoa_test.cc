@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <map>
 #include <cstdio>
 #include <memory>
 
@@ -231,6 +232,42 @@ TEST(Caoa, AlignRefusesBadInputsWithTheirNames) {
               dir.File("out") + " --max-scan-vertices 0");
   EXPECT_EQ(bad_limit.exit_code, 2) << bad_limit.output;
   EXPECT_NE(bad_limit.output.find("--max-scan-vertices"), std::string::npos) << bad_limit.output;
+}
+
+// Every documented ablation flag of `caoa align`, alone and combined, runs with the shipped
+// weights of a fresh checkout (models/caoa) on the demo world.
+TEST(Caoa, AlignRunsEveryAblationFlagWithTheShippedWeights) {
+  ScopedTempDir dir;
+  const RunResult demo = RunCaoa("demo --work " + dir.path() + " --threads 2");
+  ASSERT_EQ(demo.exit_code, 0) << demo.output;
+  const std::string world = dir.File("world_seed7_10");
+  int runs = 0;
+  const auto align = [&](const std::string& flags) {
+    const std::string out = dir.File("align_" + std::to_string(runs++));
+    const RunResult run =
+        RunCaoa("align --scans " + world + "/scans --library " + world + "/shapenet " +
+                "--cad-appearances " + world + "/scan2cad/cad_appearances.json --no-render " +
+                "--quiet --threads 2 --out " + out + " " + flags);
+    EXPECT_EQ(run.exit_code, 0) << flags << "\n" << run.output;
+    const std::string csv = out + "/predictions/scene9500_00.csv";
+    EXPECT_TRUE(FileExists(csv)) << flags;
+    if (!FileExists(csv)) return std::string();
+    EXPECT_GE(ReadPredictionCsv(csv).size(), 5u) << flags;  // Of the room's 10 objects.
+    return ReadFileToString(csv, 1 << 20);
+  };
+  const std::string full = align("");
+  std::map<std::string, std::string> csv_of;
+  for (const std::string flags :
+       {"--no-completion", "--no-context", "--no-sem", "--no-completion --no-sem",
+        "--no-context --no-sem", "--no-completion --no-context",
+        "--no-completion --no-context --no-sem"}) {
+    csv_of[flags] = align(flags);
+    // Each combination runs other weights than the full configuration.
+    EXPECT_NE(csv_of[flags], full) << flags;
+  }
+  // Without completion CAPCM is not run, so its context does not matter.
+  EXPECT_EQ(csv_of["--no-completion --no-context"], csv_of["--no-completion"]);
+  EXPECT_EQ(csv_of["--no-completion --no-context --no-sem"], csv_of["--no-completion --no-sem"]);
 }
 
 }  // namespace
