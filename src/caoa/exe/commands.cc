@@ -24,6 +24,13 @@ int ParseCommandOptions(CLI::App* app, int argc, char** argv) {
   return -1;
 }
 
+void ShowDefaults(CLI::App* app) {
+  for (CLI::Option* option : app->get_options()) {
+    option->capture_default_str();
+    if (option->get_default_str() == "[]") option->default_str("");
+  }
+}
+
 const std::vector<Command>& AllCommands() {
   static const std::vector<Command> kCommands = {
       {"help", "List the subcommands", RunHelp},
