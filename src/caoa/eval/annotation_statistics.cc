@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "caoa/util/check.h"
+
 namespace caoa {
 namespace {
 
@@ -15,6 +17,32 @@ double Median(std::vector<double> values) {
 
 }  // namespace
 
+bool IsFlatScale(const Eigen::Vector3d& scale) {
+  const Eigen::Vector3d magnitude = scale.cwiseAbs();
+  return magnitude.minCoeff() <= kFlatScaleRatio * magnitude.maxCoeff();
+}
+
+bool IsFlatModel(const AlignedModel& model) { return IsFlatScale(model.world_from_cad.scale); }
+
+std::vector<std::string> FlatModelNames(const std::vector<ScanAnnotation>& scans) {
+  std::vector<std::string> names;
+  for (const ScanAnnotation& scan : scans) {
+    for (size_t m = 0; m < scan.aligned_models.size(); ++m) {
+      if (!IsFlatModel(scan.aligned_models[m])) continue;
+      names.push_back(scan.id_scan + " model " + std::to_string(m) + " (" +
+                      scan.aligned_models[m].Key() + ")");
+    }
+  }
+  return names;
+}
+
+std::string JoinNamesForLog(const std::vector<std::string>& names, size_t limit) {
+  std::string text;
+  for (size_t i = 0; i < names.size() && i < limit; ++i) text += (i > 0 ? ", " : "") + names[i];
+  if (names.size() > limit) text += " and " + std::to_string(names.size() - limit) + " more";
+  return text;
+}
+
 AnnotationStatistics ComputeAnnotationStatistics(const std::vector<ScanAnnotation>& scans) {
   AnnotationStatistics stats;
   std::vector<double> per_scan;
@@ -24,8 +52,13 @@ AnnotationStatistics ComputeAnnotationStatistics(const std::vector<ScanAnnotatio
     per_scan.push_back(static_cast<double>(scan.aligned_models.size()));
     stats.max_models_per_scan =
         std::max(stats.max_models_per_scan, static_cast<int>(scan.aligned_models.size()));
+    bool any_flat = false;
     for (const AlignedModel& model : scan.aligned_models) {
       ++stats.num_models;
+      if (IsFlatModel(model)) {
+        ++stats.num_flat_models;
+        any_flat = true;
+      }
       stats.num_with_instance += model.scannet_instance_id >= 0;
       const BenchmarkClass c = BenchmarkClassOfSynset(model.catid_cad);
       ClassStatistics& class_stats = stats.per_class[c];
@@ -35,6 +68,7 @@ AnnotationStatistics ComputeAnnotationStatistics(const std::vector<ScanAnnotatio
         extents[c][k].push_back(2.0 * model.bbox[k] * std::abs(model.world_from_cad.scale[k]));
       }
     }
+    stats.num_scans_with_flat_models += any_flat;
   }
   stats.median_models_per_scan = Median(per_scan);
   if (!per_scan.empty()) {
@@ -65,6 +99,10 @@ std::string FormatStatisticsComparison(const AnnotationStatistics& sim,
   row("annotated models", std::to_string(sim.num_models), real ? std::to_string(real->num_models) : "-");
   row("with a ScanNet instance", fmt("%.1f%%", 100.0 * sim.num_with_instance / std::max(1, sim.num_models)),
       real ? fmt("%.1f%%", 100.0 * real->num_with_instance / std::max(1, real->num_models)) : "-");
+  row("flat models (one scale ~0), counted as they are",
+      StrCat(sim.num_flat_models, " in ", sim.num_scans_with_flat_models, " scans"),
+      real ? StrCat(real->num_flat_models, " in ", real->num_scans_with_flat_models, " scans")
+           : "-");
   row("models per scan: median", fmt("%.1f", sim.median_models_per_scan),
       real ? fmt("%.1f", real->median_models_per_scan) : "-");
   row("models per scan: 90th percentile", std::to_string(sim.p90_models_per_scan),

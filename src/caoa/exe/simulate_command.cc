@@ -45,6 +45,17 @@ void WriteWorldManifest(const SimulateCommandOptions& options, const std::string
 }  // namespace
 
 int RunSimulateJob(const SimulateCommandOptions& options) {
+  // The real annotation is read before the simulation, so that a wrong --compare-real stops the
+  // command at once rather than after the world is generated.
+  AnnotationStatistics real_stats;
+  const bool have_real = !options.compare_real.empty();
+  if (have_real) {
+    CAOA_CHECK_INPUT(DirectoryExists(options.compare_real), options.compare_real,
+                     "--compare-real: folder not found");
+    real_stats = ComputeAnnotationStatistics(ReadS2cFolder(options.compare_real));
+    CAOA_CHECK_INPUT(real_stats.num_scans > 0, options.compare_real,
+                     "--compare-real: no per-scene JSON file in the folder");
+  }
   const std::vector<SceneSummary> summaries = GenerateWorld(options.world);
   double seconds = 0;
   for (const SceneSummary& s : summaries) {
@@ -69,9 +80,6 @@ int RunSimulateJob(const SimulateCommandOptions& options) {
   const std::vector<ScanAnnotation> simulated =
       ReadS2cFolder(JoinPaths(options.world.out_dir, "s2c_completion/per_scene"));
   const AnnotationStatistics sim_stats = ComputeAnnotationStatistics(simulated);
-  AnnotationStatistics real_stats;
-  const bool have_real = !options.compare_real.empty();
-  if (have_real) real_stats = ComputeAnnotationStatistics(ReadS2cFolder(options.compare_real));
   const std::string table = FormatStatisticsComparison(sim_stats, have_real ? &real_stats : nullptr);
   std::printf("\nwrote %d scans to %s\n\n%s", scans, options.world.out_dir.c_str(), table.c_str());
   WriteWorldManifest(options, table);
@@ -89,17 +97,22 @@ int RunSimulate(int argc, char** argv) {
                "caoa simulate");
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--world", world_name, "named world: train, val or tiny (sets the defaults below)");
-  app.add_option("--scenes", scenes, "number of scenes (default 1, or the named world's)");
-  app.add_option("--seed", seed, "world seed (default 1, or the named world's)");
-  app.add_option("--first-index", first_index, "index of the first scene (scene%04d_00)");
-  app.add_option("--cad-split", cad_split, "CAD models that furnish the rooms: train, test, all");
-  app.add_option("--objects", objects, "fixed number of annotated objects per room (0 = real distribution)");
-  app.add_option("--frames", frames, "depth frames per scan");
+  app.add_option("--scenes", scenes, "number of scenes (0 = the named world's, 1 without --world)");
+  app.add_option("--seed", seed, "world seed (-1 = the named world's, 1 without --world)");
+  app.add_option("--first-index", first_index,
+                 "index of the first scene (scene%04d_00; -1 = the named world's, 0 without --world)");
+  app.add_option("--cad-split", cad_split,
+                 "CAD models that furnish the rooms: train, test, all (default: the named world's)");
+  app.add_option("--objects", objects,
+                 "fixed number of annotated objects per room (0 = real distribution, -1 = the "
+                 "named world's)");
+  app.add_option("--frames", frames, "depth frames per scan (0 = the named world's)");
   app.add_option("--shard", shard, "i/N: generate only scenes k with k mod N == i");
   app.add_flag("--resume", resume, "keep scenes that are already complete");
   app.add_option("--compare-real", options.compare_real,
                  "folder of real S2C-Completion per-scene JSON files to compare statistics with");
-  app.add_option("--pictures", options.pictures, "PNGs of the first N scenes (default 2)");
+  app.add_option("--pictures", options.pictures, "PNGs of the first N scenes");
+  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.world = world_name.empty() ? WorldOptions() : NamedWorld(world_name, out);
   options.world.out_dir = out;
