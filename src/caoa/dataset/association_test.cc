@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
 
+#include "caoa/eval/annotation_statistics.h"
 #include "caoa/geometry/primitives.h"
 #include "caoa/geometry/sampling.h"
 #include "caoa/sim/cad_library.h"
@@ -265,6 +267,47 @@ TEST(Association, RealScene0000BoxModeAgreesWithTheExperts) {
   EXPECT_EQ(metrics.models, 27);
   EXPECT_GE(metrics.Agreement(), 0.7);
   EXPECT_GE(metrics.Recall(), 0.9);
+}
+
+// The models of every real S2C-Completion file (14,218, the 74 flat ones included) associated in
+// box mode with the instances of the one real scan there is (scene0000_00): the boxes of other
+// scans land anywhere in it, so this checks robustness, not accuracy; every score must be finite
+// and in range, and a model is matched only to an existing instance.
+TEST(Association, EveryRealAnnotationFileAssociatesWithFiniteScores) {
+  CAOA_REQUIRE_REAL_DATA();
+  const std::string real = RealDataDir();
+  const ScanNetScene scene = ReadScanNetScene(JoinPaths(real, "scannet/scene0000_00"));
+  const std::vector<ScanAnnotation> scans =
+      ReadS2cFolder(JoinPaths(real, "s2c_completion/per_scene"));
+  ASSERT_EQ(scans.size(), 1505u);
+  const int num_instances = static_cast<int>(scene.instances.instances.size());
+  AssociationOptions options;
+  int models = 0, flat = 0, matched = 0;
+  for (const ScanAnnotation& scan : scans) {
+    const SceneAssociation result = AssociateScene(scene, scan, {}, options);
+    ASSERT_EQ(result.models.size(), scan.aligned_models.size()) << scan.id_scan;
+    for (size_t m = 0; m < result.models.size(); ++m) {
+      const ModelAssociation& model = result.models[m];
+      ++models;
+      flat += IsFlatModel(scan.aligned_models[m]);
+      ASSERT_TRUE(std::isfinite(model.score)) << scan.id_scan << " model " << m;
+      for (const CandidateScore& c : model.candidates) {
+        for (double value : {c.instance_share, c.cad_share, c.box_iou, c.centre_score}) {
+          ASSERT_TRUE(value >= 0.0 && value <= 1.0) << scan.id_scan << " model " << m;
+        }
+      }
+      if (model.status == AssociationStatus::kUnmatched) {
+        EXPECT_EQ(model.instance, -1);
+      } else {
+        ASSERT_GE(model.instance, 0);
+        ASSERT_LT(model.instance, num_instances);
+        ++matched;
+      }
+    }
+  }
+  EXPECT_EQ(models, 14218);
+  EXPECT_EQ(flat, 74);
+  EXPECT_GT(matched, 0);
 }
 
 }  // namespace

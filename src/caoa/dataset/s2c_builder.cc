@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "caoa/dataset/storage.h"
+#include "caoa/eval/annotation_statistics.h"
 #include "caoa/geometry/sampling.h"
 #include "caoa/io/json.h"
 #include "caoa/sim/cad_library.h"
@@ -67,6 +68,11 @@ Json MetricsJson(const AssociationMetrics& metrics) {
           {"agreement", metrics.Agreement()}};
 }
 
+int CountOf(const std::map<std::string, int>& counts, const std::string& key) {
+  const auto found = counts.find(key);
+  return found == counts.end() ? 0 : found->second;
+}
+
 // The report of a kept shard, from its manifest (the inverse of ToJson).
 void FillReport(const Json& json, S2cBuildReport* report) {
   report->scenes = json.value("scenes", 0);
@@ -77,6 +83,9 @@ void FillReport(const Json& json, S2cBuildReport* report) {
   report->skipped = json.value("skipped", std::map<std::string, int>{});
   report->pairs_per_split = json.value("pairs_per_split", std::map<std::string, int>{});
   report->scenes_per_split = json.value("scenes_per_split", std::map<std::string, int>{});
+  report->flat_models = json.value("flat_models", std::vector<std::string>{});
+  report->missing_scenes = json.value("missing_scenes", std::vector<std::string>{});
+  report->missing_cads = json.value("missing_cads", std::set<std::string>{});
   if (json.contains("association")) {
     const Json& a = json["association"];
     report->association.models = a.value("models", 0);
@@ -193,11 +202,22 @@ void BuildScene(const ScanAnnotation& scan, const std::string& split,
                 S2cBuildReport* report) {
   const int num_models = static_cast<int>(scan.aligned_models.size());
   report->models += num_models;
+  // Flat models first: they are skipped whatever else is missing, so their count does not depend
+  // on which scans and CAD models are on disk.
+  std::vector<bool> flat(num_models, false);
+  int num_flat = 0;
+  for (int m = 0; m < num_models; ++m) {
+    if (!IsFlatModel(scan.aligned_models[m])) continue;
+    flat[m] = true;
+    ++num_flat;
+    report->flat_models.push_back(scan.id_scan + " model " + std::to_string(m) + " (" +
+                                  scan.aligned_models[m].Key() + ")");
+  }
+  if (num_flat > 0) report->skipped["flat_scale"] += num_flat;
   const std::string scene_dir = JoinPaths(options.scans_dir, scan.id_scan);
   if (!DirectoryExists(scene_dir)) {
-    LOG(WARNING) << scene_dir << ": scan folder not found; its " << num_models
-                 << " models are skipped";
-    report->skipped["scene_missing"] += num_models;
+    report->missing_scenes.push_back(scan.id_scan);
+    if (num_models > num_flat) report->skipped["scene_missing"] += num_models - num_flat;
     return;
   }
   const ScanNetScene scene = ReadScanNetScene(scene_dir, scan.id_scan);
@@ -210,7 +230,9 @@ void BuildScene(const ScanAnnotation& scan, const std::string& split,
   for (int m = 0; m < num_models; ++m) {
     const int instance = instances[m];
     const char* skip = nullptr;
-    if (instance == -1) {
+    if (flat[m]) {
+      continue;  // Counted above.
+    } else if (instance == -1) {
       skip = "no_instance";
     } else if (instance == kInstanceNotFound) {
       skip = "instance_not_found";
@@ -218,6 +240,7 @@ void BuildScene(const ScanAnnotation& scan, const std::string& split,
       skip = "cad_unreadable";
     } else if (meshes[m].empty()) {
       skip = "cad_missing";
+      report->missing_cads.insert(scan.aligned_models[m].Key());
     } else if (!(meshes[m].SurfaceArea() > 0.0)) {
       skip = "degenerate_cad";
     } else if (static_cast<int>(scene.instances.instances[instance].vertices.size()) <
@@ -237,6 +260,31 @@ void BuildScene(const ScanAnnotation& scan, const std::string& split,
   report->pairs += scene_pairs;
   report->pairs_per_split[split] += scene_pairs;
   report->scenes_per_split[split]++;
+}
+
+// One warning per kind of skipped model, counted and named (the full lists go to the manifest).
+void LogSkippedModels(const S2cBuildReport& report) {
+  if (!report.flat_models.empty()) {
+    LOG(WARNING) << report.flat_models.size()
+                 << " flat models (one scale component ~0, no training target) skipped: "
+                 << JoinNamesForLog(report.flat_models, report.flat_models.size());
+  }
+  if (!report.missing_scenes.empty()) {
+    LOG(WARNING) << report.missing_scenes.size() << " of " << report.scenes
+                 << " scans have no folder in the scans folder; their models ("
+                 << CountOf(report.skipped, "scene_missing")
+                 << ") are skipped: " << JoinNamesForLog(report.missing_scenes);
+  }
+  if (!report.missing_cads.empty()) {
+    const std::vector<std::string> cads(report.missing_cads.begin(), report.missing_cads.end());
+    LOG(WARNING) << cads.size() << " CAD models are not in the CAD library; their annotations ("
+                 << CountOf(report.skipped, "cad_missing")
+                 << ") are skipped: " << JoinNamesForLog(cads, 20);
+  }
+  if (report.pairs == 0) {
+    LOG(WARNING) << "empty dataset: no pair was written (" << report.models
+                 << " annotated models, all skipped; see the reasons above)";
+  }
 }
 
 }  // namespace
@@ -268,6 +316,9 @@ std::string S2cBuildReport::ToJson() const {
   json["scenes_per_split"] = scenes_per_split;
   json["ambiguous"] = ambiguous;
   json["truth_known"] = truth_known;
+  json["flat_models"] = flat_models;
+  json["missing_scenes"] = missing_scenes;
+  json["missing_cads"] = missing_cads;
   if (association.models > 0) json["association"] = MetricsJson(association);
   return json.dump();
 }
@@ -283,6 +334,20 @@ std::string S2cBuildReport::Summary() const {
   }
   for (const auto& [reason, count] : skipped)
     out << "  skipped " << reason << ": " << count << "\n";
+  if (!flat_models.empty()) {
+    out << "  flat models (one scale component ~0, no training target): " << flat_models.size()
+        << ": " << JoinNamesForLog(flat_models, 3) << "\n";
+  }
+  if (!missing_scenes.empty()) {
+    out << "  scans without a folder in --scans: " << missing_scenes.size() << " of " << scenes
+        << ": " << JoinNamesForLog(missing_scenes, 3) << "\n";
+  }
+  if (!missing_cads.empty()) {
+    const std::vector<std::string> cads(missing_cads.begin(), missing_cads.end());
+    out << "  CAD models not in --cad: " << cads.size() << ": " << JoinNamesForLog(cads, 3)
+        << (cads.size() > 3 ? " (all in the manifest's report)" : "") << "\n";
+  }
+  if (pairs == 0) out << "  warning: empty dataset: no pair was written\n";
   if (ambiguous > 0) out << "  ambiguous associations: " << ambiguous << "\n";
   if (association.models > 0) out << "  association vs truth: " << association.ToString() << "\n";
   if (!manifest_path.empty()) out << "  " << binary_path << "\n  " << manifest_path << "\n";
@@ -449,6 +514,7 @@ S2cBuildReport BuildS2cDataset(const S2cBuildOptions& options) {
     progress.Advance(1, scan->id_scan + ", " + std::to_string(report.pairs) + " pairs");
   }
   progress.Finish(std::to_string(report.pairs) + " pairs");
+  LogSkippedModels(report);
   writer.Commit(report.ToJson());
   report.seconds = timer.ElapsedSeconds();
   return report;

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -55,10 +56,15 @@ struct S2cBuildReport {
   int scenes = 0;                              // Scans of this shard.
   int models = 0;                              // Annotated CAD models in them.
   int pairs = 0;                               // Samples written.
-  std::map<std::string, int> skipped;          // Reason -> models: "no_instance",
+  std::map<std::string, int> skipped;          // Reason -> models: "flat_scale" (one scale
+                                               // component ~0, IsFlatModel), "no_instance",
                                                // "instance_not_found", "too_few_points",
                                                // "cad_missing", "cad_unreadable", "degenerate_cad",
                                                // "scene_missing".
+  // Names of what was skipped, also in the manifest (the log has one warning for each list):
+  std::vector<std::string> flat_models;    // "<scan> model <index> (<catid>_<id>)".
+  std::vector<std::string> missing_scenes;  // Scans without a folder in scans_dir.
+  std::set<std::string> missing_cads;      // "<catid>_<id>" of models not in the library.
   std::map<std::string, int> pairs_per_split;  // "train" / "test".
   std::map<std::string, int> scenes_per_split;
   int ambiguous = 0;               // Pairs whose association was flagged ambiguous.
@@ -70,10 +76,13 @@ struct S2cBuildReport {
   double seconds = 0.0;
 
   std::string ToJson() const;   // The manifest's "report".
-  std::string Summary() const;  // Human-readable lines.
+  std::string Summary() const;  // Human-readable lines (an empty dataset says so).
 };
 
-// Builds the shard's samples and writes them (storage.h). Shows progress over the scenes.
+// Builds the shard's samples and writes them (storage.h). Shows progress over the scenes. Models
+// that cannot give a sample are skipped and counted by reason; flat models, scans without a
+// folder and CAD models missing from the library get one warning each (counted, with names), and
+// a shard without any pair one "empty dataset" warning.
 S2cBuildReport BuildS2cDataset(const S2cBuildOptions& options);
 
 // The ScanNet room of a scan: "scene0012_02" -> "scene0012" (other ids are their own room).

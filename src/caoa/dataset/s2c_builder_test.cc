@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -353,14 +354,20 @@ TEST_F(S2cBuilderTest, BadModelsAndScenesAreSkippedWithAReason) {
   int with_instance = 0;
   for (const AlignedModel& model : first.aligned_models)
     with_instance += model.scannet_instance_id >= 0;
-  ASSERT_GE(with_instance, 2);
-  // One model with an unknown CAD, one naming an instance the scan does not have.
-  int changed = 0;
-  for (AlignedModel& model : first.aligned_models) {
+  ASSERT_GE(with_instance, 3);
+  // One model with an unknown CAD, one naming an instance the scan does not have, one flat (a
+  // scale component ~1e-12, as 74 real models have).
+  int changed = 0, flat_index = -1;
+  for (size_t m = 0; m < first.aligned_models.size(); ++m) {
+    AlignedModel& model = first.aligned_models[m];
     if (model.scannet_instance_id < 0) continue;
     if (changed == 0) model.id_cad = "00000000000000000000000000000000";
     if (changed == 1) model.scannet_instance_id = 999;
-    if (++changed == 2) break;
+    if (changed == 2) {
+      model.world_from_cad.scale.y() *= 1e-12;
+      flat_index = static_cast<int>(m);
+    }
+    if (++changed == 3) break;
   }
   WriteS2cScene(annotations.File(Basename(files[0])), first);
   // A scan whose folder is missing.
@@ -374,13 +381,31 @@ TEST_F(S2cBuilderTest, BadModelsAndScenesAreSkippedWithAReason) {
   EXPECT_EQ(report.skipped["cad_missing"], 1);
   EXPECT_EQ(report.skipped["instance_not_found"], 1);
   EXPECT_EQ(report.skipped["scene_missing"], static_cast<int>(ghost.aligned_models.size()));
+  EXPECT_EQ(report.skipped["flat_scale"], 1);
+  ASSERT_EQ(report.flat_models.size(), 1u);
+  EXPECT_EQ(report.flat_models[0], first.id_scan + " model " + std::to_string(flat_index) + " (" +
+                                       first.aligned_models[flat_index].Key() + ")");
+  EXPECT_EQ(report.missing_scenes, std::vector<std::string>{"scene9999_00"});
+  const std::string unknown_cad = first.aligned_models[0].catid_cad + "_" + std::string(32, '0');
+  EXPECT_EQ(report.missing_cads.count(unknown_cad), 1u);
   EXPECT_EQ(report.scenes, 2);
+  EXPECT_GT(report.pairs, 0);
+  EXPECT_EQ(report.Summary().find("empty dataset"), std::string::npos);
+  // The lists survive --resume (read back from the manifest).
+  options.resume = true;
+  const S2cBuildReport kept = BuildS2cDataset(options);
+  EXPECT_TRUE(kept.resumed);
+  EXPECT_EQ(kept.flat_models, report.flat_models);
+  EXPECT_EQ(kept.missing_scenes, report.missing_scenes);
+  EXPECT_EQ(kept.missing_cads, report.missing_cads);
+  options.resume = false;
   // Every instance "too small": all skipped, counted, no crash, an empty but valid shard.
   options.min_object_points = 1000000;
   S2cBuildReport none = BuildS2cDataset(options);
   EXPECT_EQ(none.pairs, 0);
-  EXPECT_EQ(none.skipped["too_few_points"], with_instance - 2);
+  EXPECT_EQ(none.skipped["too_few_points"], with_instance - 3);
   EXPECT_EQ(DatasetReader::Open(out.path(), "s2c").size(), 0u);
+  EXPECT_NE(none.Summary().find("warning: empty dataset"), std::string::npos) << none.Summary();
   // Bad options.
   options.scans_dir = out.File("nowhere");
   EXPECT_THROW(BuildS2cDataset(options), InputError);
@@ -406,6 +431,51 @@ TEST(S2cBuilderReal, Scene0000IdsResolveAndMissingCadIsCounted) {
   EXPECT_EQ(report.skipped["cad_missing"], 21);
   EXPECT_EQ(report.skipped.count("instance_not_found"), 0u);
   EXPECT_EQ(report.pairs, 0);
+}
+
+// Every one of the 1,505 real S2C-Completion files through the builder: the scans other than
+// scene0000_00 have no folder and the six real ShapeNet models are not the scene's, so no pair is
+// written, but every model is counted under one reason, the 74 flat models (58 scans) are skipped
+// by name whatever else is missing, and the missing scans and CAD models are listed once.
+TEST(S2cBuilderReal, AllRealAnnotationFilesSkipFlatModelsByName) {
+  CAOA_REQUIRE_REAL_DATA();
+  const std::string real = RealDataDir();
+  ScopedTempDir out;
+  Progress::SetEnabled(false);
+  S2cBuildOptions options;
+  options.scans_dir = JoinPaths(real, "scannet");
+  options.annotations = JoinPaths(real, "s2c_completion/per_scene");
+  options.cad_root = JoinPaths(real, "shapenet");
+  options.out_dir = out.path();
+  options.target_points = 256;
+  const S2cBuildReport report = BuildS2cDataset(options);
+  EXPECT_EQ(report.scenes, 1505);
+  EXPECT_EQ(report.models, 14218);
+  int counted = 0;
+  for (const auto& [reason, count] : report.skipped) counted += count;
+  EXPECT_EQ(counted + report.pairs, report.models);
+  EXPECT_EQ(report.skipped.at("flat_scale"), 74);
+  ASSERT_EQ(report.flat_models.size(), 74u);
+  EXPECT_EQ(report.flat_models.front(),
+            "scene0006_01 model 3 (03211117_28b6e44e37586fd797e8123bbbc761d8)");
+  std::set<std::string> flat_scans;
+  for (const std::string& name : report.flat_models) flat_scans.insert(name.substr(0, 12));
+  EXPECT_EQ(flat_scans.size(), 58u);
+  EXPECT_EQ(report.missing_scenes.size(), 1504u);
+  EXPECT_EQ(std::count(report.missing_scenes.begin(), report.missing_scenes.end(),
+                       std::string("scene0000_00")),
+            0);
+  EXPECT_EQ(report.skipped.at("scene_missing"), 14218 - 27 - 74);
+  EXPECT_EQ(report.skipped.at("no_instance"), 6);
+  EXPECT_EQ(report.skipped.at("cad_missing"), 21);
+  EXPECT_EQ(report.missing_cads.size(), 17u);
+  EXPECT_EQ(report.pairs, 0);
+  const std::string summary = report.Summary();
+  EXPECT_NE(summary.find("warning: empty dataset"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("scans without a folder in --scans: 1504 of 1505"), std::string::npos)
+      << summary;
+  // One line per list, not one per scan.
+  EXPECT_LT(std::count(summary.begin(), summary.end(), '\n'), 20) << summary;
 }
 
 }  // namespace
