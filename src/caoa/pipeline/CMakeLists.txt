@@ -7,6 +7,7 @@ caoa_add_library(caoa_pipeline
   DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_sim caoa_io)
 caoa_add_test(caoa_pipeline_test SOURCES pipeline_test.cc DEPS caoa_pipeline TIMEOUT 600)
 caoa_add_test(caoa_model_assignment_test SOURCES model_assignment_test.cc DEPS caoa_pipeline)
+caoa_add_test(caoa_box_eval_test SOURCES box_eval_test.cc DEPS caoa_pipeline)
 # Malformed weight files and checkpoints for every network loader (docs/reliability.md).
 caoa_add_test(caoa_malformed_weights_test SOURCES malformed_weights_test.cc
   DEPS caoa_align caoa_capcm caoa_segment TIMEOUT 300)

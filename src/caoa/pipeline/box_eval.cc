@@ -12,19 +12,16 @@ namespace caoa {
 
 namespace {
 
-struct PosedBox {
-  Eigen::Vector3d center;
-  Eigen::Vector3d extent;  // Full side lengths along the CAD axes (x width, y height, z depth).
-  double yaw = 0.0;
-};
-
-PosedBox BoxOf(const Eigen::Matrix4d& scan_from_cad, const Eigen::Vector3d& scale,
-               const Eigen::Vector3d& cad_center, const Eigen::Vector3d& half_extent) {
+// The rotation and scale come from Pose9::FromMatrix, which decomposes a matrix with one nearly
+// flat axis (real flat models): dividing the columns by a scale of ~1e-12 would give a heading of
+// NaN.
+PosedBox BoxOf(const Eigen::Matrix4d& scan_from_cad, const Eigen::Vector3d& cad_center,
+               const Eigen::Vector3d& half_extent) {
+  const Pose9 pose = Pose9::FromMatrix(scan_from_cad);
   PosedBox box;
   box.center = (scan_from_cad * cad_center.homogeneous()).head<3>();
-  box.extent = 2.0 * scale.cwiseProduct(half_extent);
-  const Eigen::Matrix3d rotation = scan_from_cad.topLeftCorner<3, 3>() * scale.cwiseInverse().asDiagonal();
-  box.yaw = HeadingOf(rotation);
+  box.extent = 2.0 * pose.scale.cwiseAbs().cwiseProduct(half_extent);
+  box.yaw = HeadingOf(pose.RotationMatrix());
   return box;
 }
 
@@ -49,11 +46,16 @@ double ExtentError(const Eigen::Vector3d& predicted, const Eigen::Vector3d& trut
 
 }  // namespace
 
+PosedBox AnnotatedBox(const ScanAnnotation& annotation, const AlignedModel& model) {
+  const Eigen::Matrix4d scan_from_cad =
+      annotation.world_from_scan.InverseMatrix() * model.world_from_cad.Matrix();
+  return BoxOf(scan_from_cad, model.center, model.bbox);
+}
+
 BoxEvaluation EvaluateBoxes(const SceneAlignment& alignment, const ScanAnnotation& annotation,
                             const ScanInstances& instances, CadPool& library,
                             const BoxCriteria& criteria) {
   BoxEvaluation evaluation;
-  const Eigen::Matrix4d scan_from_world = annotation.world_from_scan.Matrix().inverse();
   for (size_t m = 0; m < annotation.aligned_models.size(); ++m) {
     const AlignedModel& model = annotation.aligned_models[m];
     const ScanInstance* instance = instances.FindByNostuffIndex(model.scannet_instance_id);
@@ -67,14 +69,12 @@ BoxEvaluation EvaluateBoxes(const SceneAlignment& alignment, const ScanAnnotatio
         std::find_if(alignment.objects.begin(), alignment.objects.end(),
                      [&](const ObjectAlignment& o) { return o.instance_id == instance->object_id; });
     if (found != alignment.objects.end()) {
-      const Eigen::Matrix4d truth_matrix = scan_from_world * model.world_from_cad.Matrix();
-      const PosedBox truth =
-          BoxOf(truth_matrix, model.world_from_cad.scale, model.center, model.bbox);
+      const PosedBox truth = AnnotatedBox(annotation, model);
       const CadModel* retrieved = library.Model(found->catid_cad + "_" + found->id_cad);
       if (retrieved != nullptr) {
         const PosedBox predicted =
-            BoxOf(found->scan_from_cad.Matrix(), found->scan_from_cad.scale,
-                  retrieved->bbox_center.cast<double>(), retrieved->bbox_half_extent.cast<double>());
+            BoxOf(found->scan_from_cad.Matrix(), retrieved->bbox_center.cast<double>(),
+                  retrieved->bbox_half_extent.cast<double>());
         outcome.aligned = true;
         ++evaluation.aligned;
         outcome.center_m = (predicted.center - truth.center).norm();

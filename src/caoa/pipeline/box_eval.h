@@ -23,6 +23,19 @@ struct BoxCriteria {
   double max_extent_ratio = 0.20;
 };
 
+// The box of a CAD model posed in the raw scan frame.
+struct PosedBox {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();  // Full side lengths along the CAD axes (x
+                                                     // width, y height, z depth).
+  double yaw = 0.0;                                  // Heading about the scan's up axis (+Z).
+};
+
+// The annotated box of `model`: inverse(world_from_scan) * world_from_cad applied to the CAD box.
+// Finite for every real annotated model, flat ones included (their extent is ~0 along the flat
+// axis, so that no prediction passes the extent test, as none passes the benchmark's scale test).
+PosedBox AnnotatedBox(const ScanAnnotation& annotation, const AlignedModel& model);
+
 struct BoxOutcome {
   int model_index = 0;  // In the annotation.
   std::string catid_cad;
