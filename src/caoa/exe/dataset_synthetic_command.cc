@@ -78,10 +78,18 @@ size_t BuildSyntheticDataset(const SyntheticDatasetOptions& options) {
   size_t owned = 0;
   for (size_t k = 0; k < entries.size(); ++k) owned += options.shard.Owns(k);
   Progress progress(StrCat("dataset ", DatasetKindName(options.kind)), owned);
-  int failed_views = 0;
+  int failed_views = 0, unreadable = 0;
   for (size_t k = 0; k < entries.size(); ++k) {
     if (!options.shard.Owns(k)) continue;
-    const CadModel model = LoadCadModel(entries[k]);
+    CadModel model;
+    std::string reason;
+    if (!TryLoadCadModel(entries[k], &model, &reason)) {
+      // A broken library file: skipped with a warning, as `caoa align` and `dataset s2c` do.
+      ++unreadable;
+      LOG(WARNING) << "CAD model " << entries[k].Key() << " skipped: " << reason;
+      progress.Advance(1, StrCat(writer.num_samples(), " samples"));
+      continue;
+    }
     std::vector<CompletionSample> samples;
     try {
       switch (options.kind) {
@@ -108,9 +116,15 @@ size_t BuildSyntheticDataset(const SyntheticDatasetOptions& options) {
   }
   progress.Finish();
   writer.Commit(StrCat("{\"samples\":", writer.num_samples(), ",\"models\":", owned,
-                       ",\"skipped_models\":", failed_views, "}"));
+                       ",\"skipped_models\":", failed_views, ",\"unreadable_models\":",
+                       unreadable, "}"));
   std::printf("wrote %zu samples of %zu models to %s\n", writer.num_samples(), owned,
               manifest.c_str());
+  if (failed_views + unreadable > 0) {
+    std::printf("skipped %d models: %d unreadable or without area, %d seen by no view\n",
+                failed_views + unreadable, unreadable, failed_views);
+  }
+  if (writer.num_samples() == 0) std::printf("warning: empty dataset: no sample was written\n");
   return writer.num_samples();
 }
 
@@ -122,13 +136,21 @@ int RunDatasetSynthetic(DatasetKind kind, int argc, char** argv) {
                StrCat("caoa dataset ", DatasetKindName(kind)));
   app.add_option("--cad", options.cad_root, "CAD library in the ShapeNet layout")->required();
   app.add_option("--out", options.out_dir, "dataset folder")->required();
-  app.add_option("--name", options.name, "dataset name (default: the kind)");
-  app.add_option("--difficulty", options.difficulty, "easy | medium | hard (default medium)");
-  app.add_option("--seed", options.seed, "seed (default 7)");
+  app.add_option("--name", options.name, "dataset name (default: the kind without '-')");
+  // PCN's partials are whole depth views, with no crop to grade (as in PCN itself): the option
+  // exists only for the kinds whose crops it sets, so that `pcn --difficulty` is a usage error
+  // rather than accepted and ignored.
+  if (kind != DatasetKind::kPcn) {
+    app.add_option("--difficulty", options.difficulty,
+                   "share of the points cropped: easy 25% | medium 50% | hard 75%")
+        ->check(CLI::IsMember({"easy", "medium", "hard"}));
+  }
+  app.add_option("--seed", options.seed, "seed");
   app.add_option("--shard", shard, "i/N: only models k with k mod N == i");
   app.add_flag("--resume", options.resume, "keep a complete shard with the same options");
   app.add_option("--max-models", options.max_models, "use only the first N models (0 = all)");
   app.add_option("--views", options.views, "views per model (0 = the generator's default)");
+  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.shard = ParseShard(shard);
   if (options.name.empty()) {

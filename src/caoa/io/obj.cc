@@ -11,13 +11,33 @@
 namespace caoa {
 namespace {
 
+// A token of the file as it may appear in an error message: bytes outside printable ASCII as
+// \xNN and at most 40 characters, so that a binary or garbage file does not put raw bytes (or
+// terminal control sequences) into the log.
+std::string Printable(const std::string& token) {
+  constexpr size_t kMaxChars = 40;
+  std::string text;
+  for (size_t i = 0; i < token.size() && i < kMaxChars; ++i) {
+    const unsigned char c = static_cast<unsigned char>(token[i]);
+    if (c >= 0x20 && c < 0x7f && c != '\\') {
+      text += static_cast<char>(c);
+    } else {
+      char escaped[8];
+      std::snprintf(escaped, sizeof(escaped), "\\x%02x", c);
+      text += escaped;
+    }
+  }
+  if (token.size() > kMaxChars) text += "...";
+  return text;
+}
+
 // Resolves an OBJ vertex reference ("7", "7/2", "7//3", "-1/4/4") to a 0-based index.
 int ResolveIndex(const std::string& token, size_t vertex_count, const std::string& path,
                  size_t line_number) {
   const std::string first = token.substr(0, token.find('/'));
   const auto value = ParseInt(first);
   CAOA_CHECK_INPUT(value.has_value(), path,
-                   "line " << line_number << ": bad face vertex '" << token << "'");
+                   "line " << line_number << ": bad face vertex '" << Printable(token) << "'");
   long long index = *value;
   if (index < 0) index += static_cast<long long>(vertex_count) + 1;  // Relative reference.
   CAOA_CHECK_INPUT(index >= 1 && index <= static_cast<long long>(vertex_count), path,
@@ -54,12 +74,13 @@ TriangleMesh ParseObj(const std::string& contents, const std::string& path,
       for (int k = 0; k < 3; ++k) {
         const auto value = ParseDouble(words[k + 1]);
         CAOA_CHECK_INPUT(value.has_value(), path,
-                         "line " << line_number << ": bad number '" << words[k + 1] << "'");
+                         "line " << line_number << ": bad number '" << Printable(words[k + 1])
+                                 << "'");
         CAOA_CHECK_INPUT(std::isfinite(*value), path,
                          "line " << line_number << ": non-finite coordinate");
         // Finite doubles beyond the float range (1e39) would become infinite vertices.
         CAOA_CHECK_INPUT(std::fabs(*value) <= std::numeric_limits<float>::max(), path,
-                         "line " << line_number << ": coordinate " << words[k + 1]
+                         "line " << line_number << ": coordinate " << Printable(words[k + 1])
                                  << " is out of the float range");
         v[k] = static_cast<float>(*value);
       }
@@ -86,7 +107,7 @@ TriangleMesh ParseObj(const std::string& contents, const std::string& path,
                keyword == "l" || keyword == "p") {
       // Texture coordinates, normals, groups and materials carry no geometry caoa uses.
     } else {
-      throw InputError(path, StrCat("line ", line_number, ": unknown OBJ keyword '", keyword, "'"));
+      throw InputError(path, StrCat("line ", line_number, ": unknown OBJ keyword '", Printable(keyword), "'"));
     }
   }
   CAOA_CHECK_INPUT(!mesh.vertices.empty(), path, "no vertices");

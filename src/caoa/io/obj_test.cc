@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <vector>
+
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -44,6 +47,32 @@ TEST(Obj, MalformedInputs) {
     ParseObj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "chair.obj");
   } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("chair.obj: line 4"), std::string::npos);
+  }
+}
+
+// A garbage file's bytes reach the log only escaped: no control or non-ASCII byte in the message.
+TEST(Obj, ErrorsEscapeNonPrintableBytes) {
+  const std::string garbage =
+      std::string("\x89PNG\r\n\x1a\n\x1b[2J\xff\xfe") + std::string(200, 'A');
+  for (const std::string& contents : std::vector<std::string>{
+           garbage, "v 0 0 \x1b[31m\xc3\xa9\n", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 \x07\x80\n"}) {
+    try {
+      ParseObj(contents, "garbage.obj");
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& error) {
+      const std::string message = error.what();
+      EXPECT_NE(message.find("garbage.obj"), std::string::npos) << message;
+      for (char c : message) {
+        const unsigned char byte = static_cast<unsigned char>(c);
+        EXPECT_TRUE(byte >= 0x20 && byte < 0x7f) << "byte " << int(byte) << " in: " << message;
+      }
+      EXPECT_LT(message.size(), 160u) << message;
+    }
+  }
+  try {
+    ParseObj(garbage, "garbage.obj");
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("\\x89PNG"), std::string::npos) << error.what();
   }
 }
 

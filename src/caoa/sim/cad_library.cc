@@ -13,6 +13,7 @@
 #include "caoa/sim/cad_shapes.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
+#include "caoa/util/logging.h"
 #include "caoa/util/random.h"
 
 namespace caoa {
@@ -293,6 +294,36 @@ CadModel LoadCadModel(const CadLibraryEntry& entry) {
   CAOA_CHECK_INPUT(!model.mesh.empty(), entry.obj_path, "model has no faces");
   ComputeModelBox(&model);
   return model;
+}
+
+bool TryLoadCadModel(const CadLibraryEntry& entry, CadModel* model, std::string* reason) {
+  try {
+    *model = LoadCadModel(entry);
+  } catch (const InputError& error) {
+    *reason = error.what();
+    return false;
+  }
+  if (!(model->mesh.SurfaceArea() > 0.0)) {
+    *reason = entry.obj_path + ": mesh has no area";
+    return false;
+  }
+  return true;
+}
+
+std::vector<CadModel> LoadCadModelsSkippingBroken(const std::vector<CadLibraryEntry>& entries,
+                                                  std::vector<std::string>* skipped) {
+  std::vector<CadModel> models;
+  for (const CadLibraryEntry& entry : entries) {
+    CadModel model;
+    std::string reason;
+    if (TryLoadCadModel(entry, &model, &reason)) {
+      models.push_back(std::move(model));
+      continue;
+    }
+    LOG(WARNING) << "CAD model " << entry.Key() << " skipped: " << reason;
+    if (skipped != nullptr) skipped->push_back(entry.Key() + ": " + reason);
+  }
+  return models;
 }
 
 }  // namespace caoa

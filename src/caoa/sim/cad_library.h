@@ -86,5 +86,13 @@ struct CadLibraryEntry {
 std::vector<CadLibraryEntry> ListCadLibrary(const std::string& root);
 // Loads a model's mesh (ReadObj) and box.
 CadModel LoadCadModel(const CadLibraryEntry& entry);
+// As LoadCadModel, for loaders that skip a broken library file instead of stopping (`caoa align`,
+// the dataset builders, the trainings): false, with the reason in `reason`, when the file cannot
+// be read (InputError) or the mesh has no area.
+bool TryLoadCadModel(const CadLibraryEntry& entry, CadModel* model, std::string* reason);
+// Every entry that loads, in order. Each model that does not is skipped with one warning, "CAD
+// model <key> skipped: <reason>", and listed as "<key>: <reason>" in `skipped` (may be null).
+std::vector<CadModel> LoadCadModelsSkippingBroken(const std::vector<CadLibraryEntry>& entries,
+                                                  std::vector<std::string>* skipped = nullptr);
 
 }  // namespace caoa
