@@ -59,6 +59,7 @@ PoseErrorSummary EvaluatePoses(const std::vector<PoseEvalItem>& items,
 }
 
 std::string PoseErrorSummary::ToString() const {
+  if (count == 0) return "no test samples: not evaluated";
   char text[512];
   std::snprintf(text, sizeof(text),
                 "%d objects: translation median %.3f m (p90 %.3f), rotation median %.1f deg "

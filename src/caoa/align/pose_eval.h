@@ -30,7 +30,8 @@ struct PoseErrorSummary {
   double share_rotation = 0.0;     // Within max_rotation_deg (20 degrees).
   double share_scale = 0.0;        // Within max_scale_percent (20%).
   double share_all = 0.0;          // All three: the benchmark's "aligned".
-  std::string ToString() const;    // One human-readable paragraph.
+  std::string ToString() const;    // One human-readable paragraph ("no test samples: not
+                                   // evaluated" when count is 0).
 };
 
 PoseErrorSummary EvaluatePoses(const std::vector<PoseEvalItem>& items,

@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 
+#include "caoa/dataset/storage.h"
 #include "caoa/nn/runtime.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -222,7 +223,7 @@ std::vector<EpochRecord> RunTrainingLoop(const TrainLoopOptions& options,
   options.Check();
   ConfigureTorchThreads(options.num_threads);
   const bool write_files = !options.output_dir.empty();
-  if (write_files) CreateDirectories(options.output_dir);
+  if (write_files) EnsureWritableFolder(options.output_dir);
   const std::string checkpoint =
       write_files ? JoinPaths(options.output_dir, name + ".ckpt") : std::string();
   TrainingLog log(write_files ? JoinPaths(options.output_dir, name + "_log.csv") : "",

@@ -272,16 +272,23 @@ void WriteLogAndCurve(const std::string& out_dir, const std::vector<CapcmEpochRe
   chart.y_label = "CD-L1";
   chart.log_y = true;
   std::vector<double> epochs, train, val;
+  // Without validation (no test samples) the validation columns stay empty, not "nan".
+  const auto value_or_empty = [](double value) {
+    return std::isnan(value) ? std::string() : StrCat(value);
+  };
   for (const CapcmEpochRecord& r : history) {
-    csv << r.epoch << "," << r.learning_rate << "," << r.train_loss << "," << r.val_cd_l1_x1000
-        << "," << r.val_cd_l2_x1000 << "," << r.seconds << "\n";
+    csv << r.epoch << "," << r.learning_rate << "," << r.train_loss << ","
+        << value_or_empty(r.val_cd_l1_x1000) << "," << value_or_empty(r.val_cd_l2_x1000) << ","
+        << r.seconds << "\n";
     epochs.push_back(r.epoch);
     train.push_back(r.train_loss);
     val.push_back(r.val_cd_l1_x1000 / 1000.0);
   }
   WriteFileAtomic(JoinPaths(out_dir, "log.csv"), csv.str());
   chart.AddSeries("train loss (coarse + fine CD-L1, normalised)", epochs, train);
-  chart.AddSeries("validation CD-L1 (dataset units)", epochs, val);
+  if (!history.empty() && !std::isnan(history.back().val_cd_l1_x1000)) {
+    chart.AddSeries("validation CD-L1 (dataset units)", epochs, val);
+  }
   WritePng(JoinPaths(out_dir, "curve.png"), chart.Render());
 }
 
@@ -327,7 +334,7 @@ double CapcmLearningRate(const CapcmTrainOptions& options, int epoch) {
 CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
   options.Check();
   ConfigureTorchThreads(options.threads);
-  CreateDirectories(options.out_dir);
+  EnsureWritableFolder(options.out_dir);  // Before any work: an unwritable --out fails at once.
   std::vector<DatasetReader> readers;
   for (const std::string& name : DatasetNames(options.dataset_name)) {
     readers.push_back(DatasetReader::Open(options.dataset_dir, name));
@@ -386,6 +393,9 @@ CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
   if (!options.val_split.empty() && !val_reader.IndicesOfSplit(options.val_split).empty()) {
     val_loader = std::make_unique<BatchLoader>(
         &val_reader, MakeLoaderOptions(options, options.val_split, /*shuffle=*/false));
+  } else if (!options.val_split.empty()) {
+    LOG(WARNING) << val_reader.shards().front().manifest_path << ": no test samples in split '"
+                 << options.val_split << "': not evaluated (validation CD-L1 left empty)";
   }
   for (int epoch = last_epoch + 1; epoch <= options.epochs; ++epoch) {
     Timer timer;
@@ -400,9 +410,11 @@ CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
     record.seconds = timer.ElapsedSeconds();
     result.history.push_back(record);
     LOG(INFO) << "CAPCM epoch " << epoch << "/" << options.epochs << ": lr " << record.learning_rate
-              << ", train loss " << record.train_loss << ", val CD-L1 x1000 "
-              << record.val_cd_l1_x1000 << ", CD-L2 x1000 " << record.val_cd_l2_x1000 << " ("
-              << record.seconds << " s)";
+              << ", train loss " << record.train_loss << ", "
+              << (val_loader == nullptr ? std::string("val not evaluated")
+                                        : StrCat("val CD-L1 x1000 ", record.val_cd_l1_x1000,
+                                                 ", CD-L2 x1000 ", record.val_cd_l2_x1000))
+              << " (" << record.seconds << " s)";
     // Weights first: a crash between the two leaves a checkpoint one epoch behind, never ahead.
     model.Save(result.weights_path);
     SaveCheckpoint(result.checkpoint_path, options, net, &optimizer, epoch, result.history);

@@ -7,8 +7,10 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
+#include <set>
 
 #include <Eigen/Geometry>
 
@@ -426,8 +428,43 @@ DatasetReader::~DatasetReader() {
   for (int descriptor : descriptors_) ::close(descriptor);
 }
 
-DatasetReader DatasetReader::Open(const std::string& dir, const std::string& name) {
+namespace {
+
+bool AnyShardOf(const std::string& dir, const std::string& name) {
+  Shard shard;
+  for (const std::string& path : ListFiles(dir, ".manifest.json")) {
+    if (ParseManifestName(Basename(path), name, &shard)) return true;
+  }
+  return false;
+}
+
+// The names of the datasets in a folder, for error messages.
+std::string DatasetNamesIn(const std::string& dir) {
+  std::set<std::string> names;
+  for (const std::string& path : ListFiles(dir, ".manifest.json")) {
+    const std::string file = Basename(path);
+    const size_t dot = file.find('.');
+    if (dot != std::string::npos && dot > 0) names.insert(file.substr(0, dot));
+  }
+  std::string text;
+  for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
+  return text.empty() ? "none" : text;
+}
+
+}  // namespace
+
+DatasetReader DatasetReader::Open(const std::string& dir, const std::string& requested_name) {
   CAOA_CHECK_INPUT(DirectoryExists(dir), dir, "dataset folder not found");
+  // `caoa dataset sn-indoor` names its files after the kind without the dash ("snindoor"): the
+  // kind's own name finds them too.
+  std::string name = requested_name;
+  std::string without_dashes;
+  for (char c : requested_name) {
+    if (c != '-') without_dashes += c;
+  }
+  if (!AnyShardOf(dir, name) && without_dashes != name && AnyShardOf(dir, without_dashes)) {
+    name = without_dashes;
+  }
   std::map<int, std::string> manifests;
   int count = 0;
   for (const std::string& path : ListFiles(dir, ".manifest.json")) {
@@ -440,7 +477,8 @@ DatasetReader DatasetReader::Open(const std::string& dir, const std::string& nam
     manifests[shard.index] = path;
   }
   CAOA_CHECK_INPUT(count > 0, dir,
-                   "no dataset '" << name << "' (" << name << ".<i>-of-<N>.manifest.json)");
+                   "no dataset '" << name << "' (" << name << ".<i>-of-<N>.manifest.json); "
+                                  << "datasets in the folder: " << DatasetNamesIn(dir));
   for (int i = 0; i < count; ++i) {
     CAOA_CHECK_INPUT(
         manifests.count(i), dir,
@@ -593,6 +631,16 @@ std::vector<size_t> DatasetReader::IndicesOfSplit(const std::string& split) cons
     if (split.empty() || entries_[i].split == split) indices.push_back(i);
   }
   return indices;
+}
+
+void EnsureWritableFolder(const std::string& dir) {
+  CreateDirectories(dir);
+  // Root passes permission checks, so probe by writing rather than with access(2).
+  const std::string probe = JoinPaths(dir, StrCat(".caoa_write_probe.", getpid()));
+  const int fd = open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  CAOA_CHECK_INPUT(fd >= 0, dir, "output folder is not writable: " << std::strerror(errno));
+  close(fd);
+  std::remove(probe.c_str());
 }
 
 bool IsCompleteShard(const std::string& manifest_path, const std::string& options_json) {

@@ -110,7 +110,8 @@ struct ShardInfo {
 // Random access to the samples of one or all shards. Read() is thread-safe (pread).
 class DatasetReader {
  public:
-  // Every shard <dir>/<name>.<i>-of-<N>.manifest.json; all N must be present, with one kind.
+  // Every shard <dir>/<name>.<i>-of-<N>.manifest.json; all N must be present, with one kind. A
+  // kind's name with a dash ("sn-indoor") also finds the files named without it ("snindoor").
   static DatasetReader Open(const std::string& dir, const std::string& name);
   // A single shard, by its manifest path.
   static DatasetReader OpenShard(const std::string& manifest_path);
@@ -138,6 +139,11 @@ class DatasetReader {
   std::vector<int> descriptors_;  // Open file of each shard.
   std::vector<SampleEntry> entries_;
 };
+
+// Creates `dir` when needed and checks that a file can be written in it (InputError naming it
+// otherwise): the trainings and builders call it before any work, so that an unwritable --out
+// fails at once rather than after the first epoch.
+void EnsureWritableFolder(const std::string& dir);
 
 // Whether `manifest_path` and its binary file form a complete, valid shard written with exactly
 // these generator options (used by --resume). Never throws for missing or broken files.

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <map>
+#include <optional>
 
 #include "caoa/align/ocam.h"
 #include "caoa/align/point_prep.h"
@@ -10,6 +11,7 @@
 #include "caoa/align/sem.h"
 #include "caoa/capcm/model.h"
 #include "caoa/dataset/storage.h"
+#include "caoa/eval/annotation_statistics.h"
 #include "caoa/sim/cad_library.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -26,14 +28,18 @@ namespace {
 void AddLoopOptions(CLI::App* app, TrainLoopOptions* loop) {
   app->add_option("--out", loop->output_dir, "folder for checkpoint, CSV log and PNG curve")
       ->required();
-  app->add_option("--epochs", loop->epochs, "epochs (150)");
+  app->add_option("--epochs", loop->epochs, "epochs");
   app->add_option("--batch-size", loop->batch_size, "batch size");
   app->add_option("--lr", loop->learning_rate, "initial AdamW learning rate");
-  app->add_option("--min-lr", loop->min_learning_rate, "cosine floor (1e-6)");
+  app->add_option("--min-lr", loop->min_learning_rate, "cosine floor of the learning rate");
   app->add_option("--weight-decay", loop->weight_decay, "AdamW weight decay");
-  app->add_option("--seed", loop->seed, "seed");
-  app->add_option("--threads", loop->num_threads, "LibTorch threads (0 = all cores)");
-  app->add_flag("!--no-resume", loop->resume, "start over even when a checkpoint exists");
+  app->add_option("--seed", loop->seed, "seed of the weights, batch order and augmentation");
+  app->add_option("--threads", loop->num_threads,
+                  "LibTorch threads (0 = all cores; results differ in the last digits between "
+                  "thread counts, docs/reliability.md)");
+  app->add_flag_callback(
+      "--no-resume", [loop] { loop->resume = false; },
+      "start over even when a checkpoint exists (default: continue from it)");
 }
 
 void AddDataOptions(CLI::App* app, AlignDataOptions* data, bool needs_dataset) {
@@ -44,21 +50,22 @@ void AddDataOptions(CLI::App* app, AlignDataOptions* data, bool needs_dataset) {
     app->add_flag("--use-partial", data->use_partial, "partial object points, not completions");
     app->add_option("--capcm", data->capcm_weights,
                     "CAPCM weights: train on its completions of the partial points");
-    app->add_option("--max-samples", data->max_samples, "use at most this many samples per split");
+    app->add_option("--max-samples", data->max_samples,
+                    "use at most this many samples per split (0 = all)");
   }
-  app->add_option("--cad-points", data->cad_points, "CAD surface samples per model (2048)");
+  app->add_option("--cad-points", data->cad_points, "CAD surface samples per model");
 }
 
+// The library's models; a broken file is skipped with a warning (as `caoa align` and the dataset
+// builders do), so that one bad OBJ does not stop a training.
 std::vector<CadModel> LoadLibrary(const std::string& root) {
-  std::vector<CadModel> models;
-  for (const CadLibraryEntry& entry : ListCadLibrary(root)) {
-    CadModel model = LoadCadModel(entry);
-    model.category = entry.category;
-    model.symmetry = entry.symmetry;
-    model.split = entry.split;
-    models.push_back(std::move(model));
+  std::vector<std::string> skipped;
+  std::vector<CadModel> models = LoadCadModelsSkippingBroken(ListCadLibrary(root), &skipped);
+  if (!skipped.empty()) {
+    LOG(WARNING) << skipped.size() << " CAD models of " << root << " skipped (unreadable or "
+                 << "without area), " << models.size() << " used";
   }
-  CAOA_CHECK_INPUT(!models.empty(), root, "no CAD models");
+  CAOA_CHECK_INPUT(!models.empty(), root, "no readable CAD models");
   return models;
 }
 
@@ -90,6 +97,7 @@ AlignData LoadAlignData(const AlignDataOptions& options, const std::vector<CadMo
   AlignData data;
   for (const CadModel& model : library) data.models[model.Key()] = &model;
   const DatasetReader reader = DatasetReader::Open(options.dataset_dir, options.dataset_name);
+  std::vector<std::string> flat;
   for (size_t i = 0; i < reader.size(); ++i) {
     const SampleEntry& entry = reader.entry(i);
     if (!data.models.count(entry.catid_cad + "_" + entry.id_cad)) continue;
@@ -97,7 +105,18 @@ AlignData LoadAlignData(const AlignDataOptions& options, const std::vector<CadMo
     if (options.max_samples > 0 && split.size() >= static_cast<size_t>(options.max_samples)) {
       continue;
     }
-    split.push_back(reader.Read(i));
+    CompletionSample sample = reader.Read(i);
+    // A flat pose (one scale component ~0, as 74 real annotations have) is no pose target; the
+    // S2C builder skips such models, a dataset written by an older build may still hold them.
+    if (IsFlatScale(sample.scan_from_cad.scale)) {
+      flat.push_back(sample.sample_id + " (" + entry.catid_cad + "_" + entry.id_cad + ")");
+      continue;
+    }
+    split.push_back(std::move(sample));
+  }
+  if (!flat.empty()) {
+    LOG(WARNING) << flat.size() << " samples with a flat pose (one scale component ~0) skipped: "
+                 << JoinNamesForLog(flat, flat.size());
   }
   CAOA_CHECK_INPUT(!data.train.empty() || !data.test.empty(), options.dataset_dir,
                    "no sample whose CAD model is in the library");
@@ -145,12 +164,14 @@ int RunTrainSem(int argc, char** argv) {
   SemTrainOptions options;
   bool four_class = false;
   CLI::App app("Train SEM, the symmetry encoder, on the CAD library's symmetry labels",
-               "caoa train-sem");
+               "caoa train sem");
   AddDataOptions(&app, &data, false);
   AddLoopOptions(&app, &options.loop);
   app.add_flag("--four-class", four_class, "none / 2 / 4 / inf classes instead of binary");
+  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
+  EnsureWritableFolder(options.loop.output_dir);
   if (four_class) options.model.task = SemTask::kFourClass;
   const std::vector<CadModel> library = LoadLibrary(data.library);
   std::vector<CadModel> train_models, test_models;
@@ -160,8 +181,13 @@ int RunTrainSem(int argc, char** argv) {
   const SemTrainResult result =
       TrainSem(MakeSemExamples(train_models, data.cad_points, 1),
                MakeSemExamples(test_models, data.cad_points, 1), options);
-  std::printf("SEM on %d held-out models: accuracy %.2f%%, F1 %.2f%%\n", result.validation.count,
-              100 * result.validation.accuracy, 100 * result.validation.f1);
+  if (result.validation.count == 0) {
+    std::printf("SEM: no test samples (no library model in the test split): not evaluated\n");
+  } else {
+    std::printf("SEM on %d held-out models: accuracy %.2f%%, F1 %.2f%%\n",
+                result.validation.count, 100 * result.validation.accuracy,
+                100 * result.validation.f1);
+  }
   const std::string cache = JoinPaths(options.loop.output_dir, "sem_embeddings.bin");
   BuildSemEmbeddingCache(result.encoder, library, cache);
   std::printf("wrote %s\n", cache.c_str());
@@ -172,14 +198,16 @@ int RunTrainOcam(int argc, char** argv) {
   AlignDataOptions data;
   OcamTrainOptions options;
   bool no_chamfer = false;
-  CLI::App app("Train OCAM, the object-CAD alignment network", "caoa train-ocam");
+  CLI::App app("Train OCAM, the object-CAD alignment network", "caoa train ocam");
   AddDataOptions(&app, &data, true);
   AddLoopOptions(&app, &options.loop);
   app.add_option("--sem", data.sem_checkpoint, "SEM checkpoint (omit: OCAM without SEM)");
   app.add_flag("--no-chamfer", no_chamfer, "drop the Chamfer term from the loss");
-  app.add_option("--grid", options.model.grid_resolution, "occupancy grid resolution (32)");
+  app.add_option("--grid", options.model.grid_resolution, "occupancy grid resolution");
+  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
+  EnsureWritableFolder(options.loop.output_dir);
   options.loss.use_chamfer = !no_chamfer;
   const std::vector<CadModel> library = LoadLibrary(data.library);
   const AlignData split = LoadAlignData(data, library);
@@ -194,7 +222,8 @@ int RunTrainOcam(int argc, char** argv) {
   const OcamTrainResult result =
       TrainOcam(MakeOcamExamples(split.train, split, data, sem.get()),
                 MakeOcamExamples(split.test, split, data, sem.get()), options);
-  std::printf("OCAM on the test split: %s\n", result.validation.ToString().c_str());
+  std::printf("OCAM on the test split: %s\n", result.validation.ToString().c_str());  // Says
+                                                  // "no test samples: not evaluated" when empty.
   return 0;
 }
 
@@ -202,11 +231,13 @@ int RunTrainRetrieval(int argc, char** argv) {
   AlignDataOptions data;
   RetrievalTrainOptions options;
   CLI::App app("Train the CAD retrieval descriptor (InfoNCE on object / CAD pairs)",
-               "caoa train-retrieval");
+               "caoa train retrieval");
   AddDataOptions(&app, &data, true);
   AddLoopOptions(&app, &options.loop);
+  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
+  EnsureWritableFolder(options.loop.output_dir);
   const std::vector<CadModel> library = LoadLibrary(data.library);
   const AlignData split = LoadAlignData(data, library);
   const std::vector<RetrievalLibraryItem> items =
@@ -224,6 +255,10 @@ int RunTrainRetrieval(int argc, char** argv) {
       TrainRetrieval(to_examples(split.train), test, items, options);
   const RetrievalIndex index = BuildRetrievalIndex(
       result.net, items, JoinPaths(options.loop.output_dir, "retrieval_embeddings.bin"));
+  if (test.empty()) {
+    std::printf("retrieval: no test samples: not evaluated\n");
+    return 0;
+  }
   for (const auto& [name, kind] : {std::make_pair("whole library", RetrievalPool::Kind::kWholeLibrary),
                                    std::make_pair("same category", RetrievalPool::Kind::kCategory)}) {
     const RetrievalMetrics m = EvaluateRetrieval(result.net, index, test, kind);
@@ -236,15 +271,21 @@ int RunTrainRetrieval(int argc, char** argv) {
 int RunEvalPose(int argc, char** argv) {
   AlignDataOptions data;
   std::string checkpoint;
-  CLI::App app("Pose errors of a trained OCAM on a dataset's test split", "caoa eval-pose");
+  CLI::App app("Pose errors of a trained OCAM on a dataset's test split (exit 2 when the split "
+               "has no sample whose CAD model is in the library)",
+               "caoa eval-pose");
   AddDataOptions(&app, &data, true);
   app.add_option("--model", checkpoint, "OCAM checkpoint")->required();
   app.add_option("--sem", data.sem_checkpoint, "SEM checkpoint (when OCAM uses SEM)");
+  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   const AlignmentNet net = AlignmentNet::Load(checkpoint);
   const std::vector<CadModel> library = LoadLibrary(data.library);
   const AlignData split = LoadAlignData(data, library);
+  CAOA_CHECK_INPUT(!split.test.empty(), data.dataset_dir,
+                   "dataset '" << data.dataset_name << "': no test samples whose CAD model is in "
+                               << data.library << ": not evaluated");
   std::unique_ptr<EmbeddingCache> sem;
   if (net.options().use_sem) {
     CAOA_CHECK_INPUT(!data.sem_checkpoint.empty(), "--sem", "this OCAM needs SEM vectors");
@@ -255,21 +296,27 @@ int RunEvalPose(int argc, char** argv) {
   const PoseErrorSummary summary =
       EvaluateOcam(net, MakeOcamExamples(split.test, split, data, sem.get()));
   std::printf("%s\n", summary.ToString().c_str());
-  return summary.count > 0 ? 0 : 1;
+  return 0;
 }
 
 std::string ExportWeights(const std::string& checkpoint, const std::string& out) {
   CAOA_CHECK_INPUT(FileExists(checkpoint), checkpoint, "checkpoint not found");
-  // Each loader refuses a checkpoint of another network kind with an InputError.
+  // The output folder first: a failing write must not read as a refused checkpoint.
+  CAOA_CHECK_INPUT(!DirectoryExists(out), out, "is a folder; give the weights file to write");
+  EnsureWritableFolder(Dirname(out).empty() ? "." : Dirname(out));
+  // Each loader refuses a checkpoint of another network kind with an InputError; only the load
+  // is tried, the save of the accepted network is outside (its errors are its own).
   std::vector<std::string> refusals;
   const auto attempt = [&](const char* kind, const auto& load) -> bool {
+    std::optional<decltype(load())> net;
     try {
-      load().Save(out);
-      return true;
+      net.emplace(load());
     } catch (const InputError& error) {
       refusals.push_back(std::string(kind) + ": " + error.what());
       return false;
     }
+    net->Save(out);
+    return true;
   };
   if (attempt("ocam", [&] { return AlignmentNet::Load(checkpoint); })) return "ocam";
   if (attempt("sem", [&] { return SymmetryEncoder::Load(checkpoint); })) return "sem";
@@ -284,7 +331,7 @@ int RunExportWeights(int argc, char** argv) {
   CLI::App app("Write the weights of a SEM / OCAM / retrieval training checkpoint (without the "
                "optimizer state) for a models folder", "caoa export-weights");
   app.add_option("--checkpoint", checkpoint, "<name>.ckpt written by caoa train")->required();
-  app.add_option("--out", out, "weights file to write")->required();
+  app.add_option("--out", out, "weights file to write (its folder is created)")->required();
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   const std::string kind = ExportWeights(checkpoint, out);
   std::printf("wrote %s weights to %s (%llu bytes)\n", kind.c_str(), out.c_str(),

@@ -1,6 +1,7 @@
 #include "caoa/exe/capcm_command.h"
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 
 #include "caoa/capcm/evaluate.h"
@@ -17,7 +18,7 @@ int RunTrainCapcm(int argc, char** argv) {
   CapcmTrainOptions options;
   std::string decoder = CapcmDecoderName(options.network.decoder);
   std::string schedule = "step";
-  CLI::App app("Train CAPCM, the context-aware point cloud completion network", "caoa train-capcm");
+  CLI::App app("Train CAPCM, the context-aware point cloud completion network", "caoa train capcm");
   app.add_option("--data", options.dataset_dir, "dataset folder (dataset/storage.h)")->required();
   app.add_option("--name", options.dataset_name,
                  "dataset name in the folder; several separated by commas are mixed")
@@ -29,41 +30,53 @@ int RunTrainCapcm(int argc, char** argv) {
                "train on synthetic samples in the ShapeNet frame (+Y up, canonical heading) "
                "instead of turning them to +Z up with a random heading");
   app.add_option("--out", options.out_dir, "checkpoint, weights, log.csv, curve.png")->required();
-  app.add_option("--train-split", options.train_split, "(train)");
-  app.add_option("--val-split", options.val_split, "('' skips validation) (test)");
-  app.add_option("--epochs", options.epochs, "(200)");
-  app.add_option("--batch-size", options.batch_size, "(8)");
-  app.add_option("--target-points", options.target_points, "(2048)");
-  app.add_option("--lr", options.learning_rate, "AdamW learning rate (5e-4)");
-  app.add_option("--weight-decay", options.weight_decay, "(5e-4)");
+  app.add_option("--train-split", options.train_split, "split trained on");
+  app.add_option("--val-split", options.val_split,
+                 "split validated on after every epoch ('' skips validation)");
+  app.add_option("--epochs", options.epochs, "epochs");
+  app.add_option("--batch-size", options.batch_size, "samples per batch");
+  app.add_option("--target-points", options.target_points, "target points per sample");
+  app.add_option("--lr", options.learning_rate, "AdamW learning rate");
+  app.add_option("--weight-decay", options.weight_decay, "AdamW weight decay");
   app.add_option("--schedule", schedule, "step (x0.8 every 20 epochs) or cosine")
       ->check(CLI::IsMember({"step", "cosine"}));
-  app.add_option("--lr-step", options.lr_step_epochs, "epochs per decay step (20)");
-  app.add_option("--lr-gamma", options.lr_gamma, "(0.8)");
-  app.add_option("--min-lr", options.min_learning_rate, "(5e-6)");
-  app.add_option("--seed", options.seed, "(1)");
+  app.add_option("--lr-step", options.lr_step_epochs, "step schedule: epochs per decay step");
+  app.add_option("--lr-gamma", options.lr_gamma, "step schedule: factor of each decay step");
+  app.add_option("--min-lr", options.min_learning_rate, "floor of the learning rate");
+  app.add_option("--seed", options.seed, "seed of the weights and the batch order");
   app.add_flag("--resume", options.resume, "continue from <out>/checkpoint.pt");
   app.add_option("--init-weights", options.init_weights,
                  "start from these CAPCM weights (fine-tuning) instead of random ones");
-  app.add_option("--threads", options.threads, "LibTorch threads (0 = all cores)");
-  app.add_option("--max-batches", options.max_batches_per_epoch, "per epoch (0 = all)");
-  app.add_option("--max-val-samples", options.max_val_samples, "(0 = all)");
-  app.add_option("--decoder", decoder, "seed-upsample or pcn");
-  app.add_option("--object-points", options.network.object_points, "(1024)");
+  app.add_option("--threads", options.threads,
+                 "LibTorch threads (0 = all cores; results differ in the last digits between "
+                 "thread counts, docs/reliability.md)");
+  app.add_option("--max-batches", options.max_batches_per_epoch, "batches per epoch (0 = all)");
+  app.add_option("--max-val-samples", options.max_val_samples, "validation samples (0 = all)");
+  app.add_option("--decoder", decoder, "seed-upsample or pcn")
+      ->check(CLI::IsMember({"seed-upsample", "pcn"}));
+  app.add_option("--object-points", options.network.object_points, "object points of the input");
   app.add_option("--context-points", options.network.context_points,
-                 "(1024; 0 = the normal setting, object points only)");
+                 "context points of the input (0 = the normal setting, object points only)");
+  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.network.decoder = ParseCapcmDecoder(decoder);
   options.synthetic_to_scan_axes = !keep_synthetic_axes;
   options.schedule = schedule == "cosine" ? LrSchedule::kCosine : LrSchedule::kStep;
   const CapcmTrainResult result = TrainCapcm(options);
   const CapcmEpochRecord& last = result.history.back();
-  std::printf(
-      "trained epochs %d-%d: train loss %.5f, val CD-L1 x1000 %.3f, CD-L2 x1000 %.3f, "
-      "peak RSS %lld MB\nweights: %s\n",
-      result.first_epoch_run, last.epoch, last.train_loss, last.val_cd_l1_x1000,
-      last.val_cd_l2_x1000, static_cast<long long>(result.peak_rss_kb / 1024),
-      result.weights_path.c_str());
+  char validation[160];
+  if (!std::isnan(last.val_cd_l1_x1000)) {
+    std::snprintf(validation, sizeof(validation), "val CD-L1 x1000 %.3f, CD-L2 x1000 %.3f",
+                  last.val_cd_l1_x1000, last.val_cd_l2_x1000);
+  } else if (options.val_split.empty()) {
+    std::snprintf(validation, sizeof(validation), "validation skipped (--val-split '')");
+  } else {
+    std::snprintf(validation, sizeof(validation), "val: no test samples in split '%s': not evaluated",
+                  options.val_split.c_str());
+  }
+  std::printf("trained epochs %d-%d: train loss %.5f, %s, peak RSS %lld MB\nweights: %s\n",
+              result.first_epoch_run, last.epoch, last.train_loss, validation,
+              static_cast<long long>(result.peak_rss_kb / 1024), result.weights_path.c_str());
   return 0;
 }
 
@@ -73,16 +86,17 @@ int RunEvalCompletion(int argc, char** argv) {
   CompletionEvalOptions options;
   CLI::App app("Mean CD-L1 / CD-L2 (x1000) of a CAPCM model on a completion dataset split",
                "caoa eval-completion");
-  app.add_option("--weights", weights, "weights.pt written by train-capcm")->required();
+  app.add_option("--weights", weights, "weights.pt written by caoa train capcm")->required();
   app.add_option("--data", data, "dataset folder")->required();
   app.add_option("--name", name, "dataset name")->required();
-  app.add_option("--split", options.split, "(test; '' = all)");
-  app.add_option("--max-samples", options.max_samples, "(0 = all)");
-  app.add_option("--batch-size", options.batch_size, "(8)");
+  app.add_option("--split", options.split, "split ('' = all)");
+  app.add_option("--max-samples", options.max_samples, "samples evaluated (0 = all)");
+  app.add_option("--batch-size", options.batch_size, "samples per batch");
   app.add_option("--picture", options.picture_path, "PNG of the first completions");
-  app.add_option("--pictures", options.num_pictures, "completions in the picture (4)");
+  app.add_option("--pictures", options.num_pictures, "completions in the picture");
   app.add_option("--output-json", out_json, "write the metrics as JSON here");
   app.add_option("--threads", threads, "LibTorch threads (0 = all cores)");
+  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   ConfigureTorchThreads(threads);
   const CapcmModel model = CapcmModel::Load(weights);
@@ -110,11 +124,12 @@ int RunCompareCompletion(int argc, char** argv) {
   app.add_option("--label", labels, "caption of each model (repeat; default: the file name)");
   app.add_option("--data", data, "dataset folder")->required();
   app.add_option("--name", name, "dataset name")->required();
-  app.add_option("--split", options.split, "(test; '' = all)");
-  app.add_option("--samples", options.num_samples, "rows, spread over the split (4)");
+  app.add_option("--split", options.split, "split ('' = all)");
+  app.add_option("--samples", options.num_samples, "rows, spread over the split");
   app.add_option("--title", options.title, "title above the grid (a colour legend)");
   app.add_option("--out", out_png, "PNG to write")->required();
   app.add_option("--threads", threads, "LibTorch threads (0 = all cores)");
+  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   CAOA_CHECK_INPUT(
       labels.empty() || labels.size() == weights.size(), "--label",

@@ -31,13 +31,13 @@ int RunDatasetS2c(int argc, char** argv) {
                  "folder of S2C-Completion per-scene JSON files, or a full_annotations.json");
   app.add_option("--cad", options.cad_root, "CAD library in the ShapeNet layout");
   app.add_option("--out", options.out_dir, "dataset folder")->required();
-  app.add_option("--name", options.name, "dataset name (default s2c)");
-  app.add_option("--context-radius", options.context_radius_m, "R_ctxt in metres (default 1)");
+  app.add_option("--name", options.name, "dataset name (file names <name>.<i>-of-<N>.*)");
+  app.add_option("--context-radius", options.context_radius_m, "R_ctxt in metres");
   app.add_option("--target-points", options.target_points,
-                 "points sampled on the posed CAD surface (default 16384)");
-  app.add_option("--seed", options.seed, "split and sampling seed (default 2024)");
+                 "points sampled on the posed CAD surface");
+  app.add_option("--seed", options.seed, "split and sampling seed");
   app.add_option("--test-fraction", options.test_fraction,
-                 "share of test pairs (default 0.218, the paper's 1864 / 8535)");
+                 "share of test pairs (the paper's 1864 / 8535)");
   app.add_option("--shard", shard, "i/N: build only scans k with k mod N == i");
   app.add_flag("--resume", options.resume, "keep a complete shard built with the same options");
   app.add_flag("--associate", associate,
@@ -46,6 +46,7 @@ int RunDatasetS2c(int argc, char** argv) {
   app.add_flag("--box-only", options.association.box_only,
                "with --associate: score against the posed CAD box, not its surface");
   app.add_option("--scenes", options.only_scenes, "only these scans")->delimiter(',');
+  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   if (!world.empty()) {
     if (options.scans_dir.empty()) options.scans_dir = JoinPaths(world, "scans");
@@ -57,6 +58,8 @@ int RunDatasetS2c(int argc, char** argv) {
   options.shard = ParseShard(shard);
   options.use_truth_ids = !associate;
   const S2cBuildReport report = BuildS2cDataset(options);
+  // An empty dataset is reported (the summary's "warning: empty dataset" line and the log's
+  // warning), not an error: one shard of a sharded build may hold no pair.
   std::printf("%s", report.Summary().c_str());
   return 0;
 }
@@ -68,19 +71,20 @@ int RunDatasetView(int argc, char** argv) {
       "green) into a PNG montage",
       "caoa dataset view");
   app.add_option("--dataset", options.dataset_dir, "dataset folder")->required();
-  app.add_option("--name", options.name, "dataset name (default s2c)");
+  app.add_option("--name", options.name, "dataset name (a kind's name works too: sn-indoor for snindoor)");
   app.add_option("--out", options.out_png, "output PNG")->required();
   app.add_option("--split", options.split, "only samples of this split (train / test)");
-  app.add_option("--count", options.count, "samples shown, spread over the dataset (default 6)");
+  app.add_option("--count", options.count, "samples shown, spread over the dataset");
   app.add_option("--samples", options.sample_ids, "these sample ids instead")->delimiter(',');
-  app.add_option("--columns", options.viewer.columns, "montage columns (default 3)");
-  app.add_option("--width", options.viewer.width, "pixels per sample (default 420)");
-  app.add_option("--height", options.viewer.height, "pixels per sample (default 360)");
-  app.add_option("--azimuth", options.viewer.azimuth_deg, "view azimuth, degrees (default 35)");
-  app.add_option("--elevation", options.viewer.elevation_deg, "view elevation (default 28)");
+  app.add_option("--columns", options.viewer.columns, "montage columns");
+  app.add_option("--width", options.viewer.width, "pixels per sample");
+  app.add_option("--height", options.viewer.height, "pixels per sample");
+  app.add_option("--azimuth", options.viewer.azimuth_deg, "view azimuth, degrees");
+  app.add_option("--elevation", options.viewer.elevation_deg, "view elevation, degrees");
   bool no_context = false, no_target = false;
   app.add_flag("--no-context", no_context, "hide the context points");
   app.add_flag("--no-target", no_target, "hide the target points");
+  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.viewer.show_context = !no_context;
   options.viewer.show_target = !no_target;
