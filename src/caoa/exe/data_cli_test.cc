@@ -105,7 +105,8 @@ class DataCli : public ::testing::Test {
 ScopedTempDir* DataCli::shared_ = nullptr;
 std::string* DataCli::broken_key_ = nullptr;
 
-TEST_F(DataCli, HelpTextsNameTheCommandAndShowEveryDefault) {
+// (No fixture: this test needs no library.)
+TEST(DataCliHelp, HelpTextsNameTheCommandAndShowEveryDefault) {
   const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
       {"train capcm",
        {"Usage: caoa train capcm", "--batch-size INT=8", "--lr FLOAT=0.0005",
@@ -240,13 +241,14 @@ TEST_F(DataCli, DatasetViewFindsTheSetByItsKindName) {
 }
 
 // A wrong --compare-real stops `caoa simulate` before it generates anything.
-TEST_F(DataCli, SimulateChecksCompareRealFirst) {
-  const RunResult run = RunCaoa("simulate --world tiny --out " + dir_.File("world") +
-                                " --compare-real " + dir_.File("nowhere"));
+TEST(DataCliSimulate, SimulateChecksCompareRealFirst) {
+  ScopedTempDir dir;
+  const RunResult run = RunCaoa("simulate --world tiny --out " + dir.File("world") +
+                                " --compare-real " + dir.File("nowhere"));
   EXPECT_EQ(run.exit_code, 2) << run.output;
-  EXPECT_TRUE(Contains(run.output, dir_.File("nowhere") + ": --compare-real: folder not found"))
+  EXPECT_TRUE(Contains(run.output, dir.File("nowhere") + ": --compare-real: folder not found"))
       << run.output;
-  EXPECT_FALSE(DirectoryExists(dir_.File("world/scans"))) << run.output;
+  EXPECT_FALSE(DirectoryExists(dir.File("world/scans"))) << run.output;
 }
 
 // No pair: exit 0 (a shard may be empty), one "empty dataset" warning, one line for the scans
