@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <list>
+#include <map>
 #include <set>
 
 #include "caoa/io/json.h"
@@ -13,8 +15,13 @@
 namespace caoa {
 
 void BenchmarkOptions::Check() const {
-  CAOA_CHECK(max_translation_m >= 0 && max_rotation_deg >= 0 && max_scale_percent >= 0)
-      << "thresholds must be non-negative";
+  const std::pair<const char*, double> thresholds[] = {{"--max-translation", max_translation_m},
+                                                       {"--max-rotation", max_rotation_deg},
+                                                       {"--max-scale", max_scale_percent}};
+  for (const auto& [option, value] : thresholds) {
+    CAOA_CHECK_INPUT(std::isfinite(value) && value >= 0, option,
+                     "must be a finite number >= 0, got " << value);
+  }
 }
 
 AlignmentErrors ComputeAlignmentErrors(const Pose9& predicted, const Pose9& ground_truth,
@@ -23,12 +30,22 @@ AlignmentErrors ComputeAlignmentErrors(const Pose9& predicted, const Pose9& grou
   errors.translation_m = (predicted.translation - ground_truth.translation).norm();
   errors.scale_percent =
       100.0 * std::abs(predicted.scale.cwiseQuotient(ground_truth.scale).mean() - 1.0);
+  // A zero rotation stays zero (|dot| = 0: 180 degrees) and a NaN one NaN (a miss).
+  Eigen::Vector4d q = predicted.rotation.coeffs();
+  const double norm = q.norm();
+  if (norm > 0 && std::isfinite(norm)) q /= norm;
   // Symmetric copies q_gt * rot_y(2 pi i / m), right-multiplied: about the CAD's own up axis.
   const int m = SymmetryOrder(symmetry);
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < m; ++i) {
     const Eigen::Quaterniond copy = ground_truth.rotation * RotationAboutY(2.0 * M_PI * i / m);
-    best = std::min(best, RotationErrorDegrees(predicted.rotation, copy));
+    const double dot = std::abs(q.dot(copy.normalized().coeffs()));
+    const double degrees = 2.0 * std::acos(std::min(dot, 1.0)) * (180.0 / M_PI);  // np.rad2deg
+    if (std::isnan(degrees)) {
+      best = degrees;  // np.min of a list holding a NaN is NaN.
+      break;
+    }
+    best = std::min(best, degrees);
   }
   errors.rotation_deg = best;
   return errors;
@@ -62,12 +79,78 @@ double BenchmarkResult::ClassAverage() const {
   return classes > 0 ? sum / classes : 0.0;
 }
 
+namespace {
+
+// BenchmarkPoseInScan of model i, with an InputError naming the scan and model when its pose
+// cannot be decomposed (two flat axes or non-finite numbers: no real annotation has them).
+Pose9 GroundTruthPoseInScan(const ScanAnnotation& scan, size_t i) {
+  const AlignedModel& model = scan.aligned_models[i];
+  try {
+    return BenchmarkPoseInScan(scan.world_from_scan, model);
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& error) {
+    throw InputError("annotations", StrCat("scan ", scan.id_scan, ", aligned_models[", i, "] (",
+                                           model.Key(), "): its pose cannot be decomposed: ",
+                                           error.what()));
+  }
+}
+
+// Python's str.strip() on ASCII, and a UTF-8 byte-order mark (which the public script's open()
+// keeps in the first field of a file).
+std::string StripSpaceAndBom(std::string text) {
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);
+  auto space = [](unsigned char c) { return c == ' ' || (c >= '\t' && c <= '\r'); };
+  size_t begin = 0, end = text.size();
+  while (begin < end && space(text[begin])) ++begin;
+  while (end > begin && space(text[end - 1])) --end;
+  return text.substr(begin, end - begin);
+}
+
+// Warnings about one prediction file, each kind once: its first line and how many rows have it.
+class FileWarnings {
+ public:
+  FileWarnings(const std::string& path, bool strict) : path_(path), strict_(strict) {}
+  void Add(int kind, const PredictionRow& row, const std::string& text) {
+    if (strict_) {
+      throw InputError(path_, StrCat("line ", row.line, ": ", text, " (refused with --strict)"));
+    }
+    auto [it, inserted] = notes_.try_emplace(kind, Note{row.line, 0, text});
+    ++it->second.count;
+  }
+  void AppendTo(std::vector<std::string>* warnings) const {
+    for (const auto& [kind, note] : notes_) {
+      std::string warning = StrCat(path_, ": line ", note.line, ": ", note.text);
+      if (note.count > 1) warning += StrCat(" (and ", note.count - 1, " more rows of this file)");
+      warnings->push_back(warning);
+    }
+  }
+
+ private:
+  struct Note {
+    int line;
+    int count;
+    std::string text;
+  };
+  std::string path_;
+  bool strict_;
+  std::map<int, Note> notes_;
+};
+
+constexpr int kKeyWithSpaces = 100;  // A FileWarnings kind after the PredictionRowIssue values.
+
+}  // namespace
+
 BenchmarkResult EvaluateBenchmark(const std::vector<ScanAnnotation>& annotations,
                                   const CadAppearances& appearances,
                                   const std::map<std::string, std::vector<PredictionRow>>& predictions,
                                   const BenchmarkOptions& options) {
   options.Check();
   BenchmarkResult result;
+  auto warn = [&](const std::string& path, const std::string& message) {
+    if (options.strict) throw InputError(path, message + " (refused with --strict)");
+    result.warnings.push_back(path.empty() ? message : path + ": " + message);
+  };
   // CAD model -> symmetry, from the GT of the evaluated scans (the script's cad2info).
   std::map<std::string, Symmetry> symmetry_of_cad;
   std::map<std::string, const ScanAnnotation*> evaluated;
@@ -80,7 +163,7 @@ BenchmarkResult EvaluateBenchmark(const std::vector<ScanAnnotation>& annotations
   }
   for (const auto& [id_scan, rows] : predictions) {
     if (!evaluated.count(id_scan)) {
-      result.warnings.push_back("predictions for " + id_scan + " have no annotation; ignored");
+      warn("", "predictions for " + id_scan + " have no annotation; ignored");
     }
   }
 
@@ -97,38 +180,71 @@ BenchmarkResult EvaluateBenchmark(const std::vector<ScanAnnotation>& annotations
       result.outcomes.push_back({id_scan, static_cast<int>(i), model.catid_cad, model.id_cad});
     }
     std::vector<Pose9> gt_poses;
-    for (const AlignedModel& model : scan->aligned_models) {
-      gt_poses.push_back(BenchmarkPoseInScan(scan->world_from_scan, model));
+    for (size_t i = 0; i < scan->aligned_models.size(); ++i) {
+      gt_poses.push_back(GroundTruthPoseInScan(*scan, i));
     }
 
+    const std::vector<PredictionRow>& rows = predictions.at(id_scan);
+    const std::string path =
+        !rows.empty() && !rows.front().path.empty() ? rows.front().path : id_scan + ".csv";
+    if (rows.empty()) {
+      warn(path, StrCat("no rows (an empty file): the scan counts with its ",
+                        scan->aligned_models.size(), " models, none aligned, as in the public "
+                                                     "script"));
+    }
     const auto appearance_it = appearances.find(id_scan);
     if (appearance_it == appearances.end()) {
-      result.warnings.push_back("scan " + id_scan + " has no cad_appearances entry; its " +
-                                "predictions are all skipped");
+      warn("", "scan " + id_scan + " has no cad_appearances entry; its predictions are all " +
+                   "skipped");
     }
+    auto allowed_count = [&](const std::string& key) {
+      if (appearance_it == appearances.end()) return 0;
+      const auto count_it = appearance_it->second.find(key);
+      return count_it == appearance_it->second.end() ? 0 : count_it->second;
+    };
+    FileWarnings file_warnings(path, options.strict);
     std::map<std::string, int> used;
-    const std::vector<PredictionRow>& rows = predictions.at(id_scan);
-    for (size_t r = 0; r < rows.size(); ++r) {
-      const PredictionRow& row = rows[r];
-      ++result.num_predictions;
-      const std::string key = row.catid_cad + "_" + row.id_cad;
-      int allowed = 0;
-      if (appearance_it != appearances.end()) {
-        const auto count_it = appearance_it->second.find(key);
-        if (count_it != appearance_it->second.end()) allowed = count_it->second;
+    int prediction_index = -1;
+    for (const PredictionRow& row : rows) {
+      if (!row.header) {
+        ++result.num_predictions;
+        ++prediction_index;
       }
+      // A row of one field is a string to the public script, whose first two characters make a
+      // key that no scan has: skipped, as rows with keys outside the appearances.
+      const std::string key = row.num_fields >= 2 ? row.catid_cad + "_" + row.id_cad : "";
+      const int allowed = key.empty() ? 0 : allowed_count(key);
       if (used[key] >= allowed) {
+        if (row.header) continue;
         ++result.num_predictions_skipped;
+        if (allowed == 0 && !key.empty()) {
+          const std::string stripped =
+              StripSpaceAndBom(row.catid_cad) + "_" + StripSpaceAndBom(row.id_cad);
+          if (stripped != key && allowed_count(stripped) > 0) {
+            file_warnings.Add(kKeyWithSpaces, row,
+                              "CAD '" + row.catid_cad + "','" + row.id_cad +
+                                  "' matches no model of the scan only because of the spaces (or "
+                                  "byte-order mark) around it: skipped, as by the public script, "
+                                  "which does not strip fields");
+          }
+        }
         continue;
       }
       ++used[key];
+      // The public script parses the numbers here and stops on one that is not a number.
+      CAOA_CHECK_INPUT(row.error.empty(), path,
+                       "line " << row.line << ": " << row.error
+                               << " (the public Scan2CAD evaluator stops on this row too)");
       const auto sym_it = symmetry_of_cad.find(key);
       if (sym_it == symmetry_of_cad.end()) {
         // The public script would fail here (KeyError); we skip the row and say so.
-        result.warnings.push_back("scan " + id_scan + ": CAD " + key +
-                                  " is in cad_appearances but in no evaluated annotation; skipped");
+        warn("", "scan " + id_scan + ": CAD " + key +
+                     " is in cad_appearances but in no evaluated annotation; skipped");
         ++result.num_predictions_skipped;
         continue;
+      }
+      for (PredictionRowIssue issue : FindPredictionRowIssues(row)) {
+        file_warnings.Add(static_cast<int>(issue), row, DescribePredictionRowIssue(row, issue));
       }
       auto& candidates = remaining[row.catid_cad];
       for (auto it = candidates.begin(); it != candidates.end(); ++it) {
@@ -139,22 +255,24 @@ BenchmarkResult EvaluateBenchmark(const std::vector<ScanAnnotation>& annotations
         ++result.per_class[BenchmarkClassOfSynset(row.catid_cad)].aligned;
         GroundTruthOutcome& outcome = result.outcomes[first_outcome + *it];
         outcome.aligned = true;
-        outcome.prediction_index = static_cast<int>(r);
+        outcome.prediction_index = prediction_index;
         candidates.erase(it);
         break;
       }
     }
+    file_warnings.AppendTo(&result.warnings);
   }
   return result;
 }
 
 std::vector<PredictionRow> GroundTruthAsPredictions(const ScanAnnotation& scan) {
   std::vector<PredictionRow> rows;
-  for (const AlignedModel& model : scan.aligned_models) {
+  for (size_t i = 0; i < scan.aligned_models.size(); ++i) {
+    const AlignedModel& model = scan.aligned_models[i];
     PredictionRow row;
     row.catid_cad = model.catid_cad;
     row.id_cad = model.id_cad;
-    row.pose = BenchmarkPoseInScan(scan.world_from_scan, model);
+    row.pose = GroundTruthPoseInScan(scan, i);
     const auto q = row.pose.RotationWxyz();
     row.raw_wxyz = Eigen::Vector4d(q[0], q[1], q[2], q[3]);
     rows.push_back(row);
@@ -207,6 +325,7 @@ std::string BenchmarkResultToJson(const BenchmarkResult& result, const Benchmark
   json["num_scans"] = result.NumScans();
   json["num_predictions"] = result.num_predictions;
   json["num_predictions_skipped"] = result.num_predictions_skipped;
+  json["strict"] = options.strict;
   Json classes = Json::object();
   for (const auto& [c, counts] : result.per_class) {
     classes[BenchmarkClassName(c)] = {

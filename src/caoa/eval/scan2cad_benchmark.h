@@ -17,6 +17,11 @@ struct BenchmarkOptions {
   double max_translation_m = 0.20;    // |t - t_gt| <= 20 cm.
   double max_rotation_deg = 20.0;     // Symmetry-aware quaternion angle <= 20 degrees.
   double max_scale_percent = 20.0;    // 100 |mean(s / s_gt) - 1| <= 20.
+  // Every warning (rows the public script tolerates, an empty file, ids with spaces, scans
+  // without annotations or appearances) becomes an InputError.
+  bool strict = false;
+  // Throws InputError naming the option (--max-translation, ...) unless each threshold is a
+  // finite number >= 0.
   void Check() const;
 };
 
@@ -31,7 +36,11 @@ struct AlignmentErrors {
   }
 };
 
-// `symmetry` is the label of the predicted CAD model (as in the public script).
+// `symmetry` is the label of the predicted CAD model (as in the public script). The errors follow
+// the public formulas on the values as they are: a NaN gives a NaN error (a miss), the scale is
+// signed, a zero predicted rotation (all four coefficients 0, as ReadPredictionRows stores a zero
+// quaternion) gives 180 degrees. The predicted rotation is normalised and |dot| clamped to 1 (the
+// public script does neither and returns 0 degrees when |dot| > 1).
 AlignmentErrors ComputeAlignmentErrors(const Pose9& predicted, const Pose9& ground_truth,
                                        Symmetry symmetry);
 
@@ -55,9 +64,11 @@ struct BenchmarkResult {
   std::map<BenchmarkClass, ClassCounts> per_class;  // Classes with at least one GT model.
   std::map<std::string, ClassCounts> per_scan;      // Evaluated scans only.
   std::vector<GroundTruthOutcome> outcomes;         // Every GT model of every evaluated scan.
-  int num_predictions = 0;           // Rows read.
-  int num_predictions_skipped = 0;   // Not in cad_appearances or over the allowed count.
-  std::vector<std::string> warnings; // Scans without annotations or appearances, unknown CADs.
+  int num_predictions = 0;           // Rows of the evaluated scans, header rows excluded.
+  int num_predictions_skipped = 0;   // Of those: not in cad_appearances or over the allowed count.
+  // Scans without annotations or appearances, unknown CADs, and once per file each kind of row the
+  // public script tolerates (naming the file, its first such line and how many there are).
+  std::vector<std::string> warnings;
 
   int Aligned() const;
   int Total() const;
@@ -66,17 +77,25 @@ struct BenchmarkResult {
   double ClassAverage() const;     // Mean of per-class accuracies over classes with GT.
 };
 
-// Scores `predictions` (scan id -> CSV rows). Only scans that have predictions and annotations
-// are evaluated (as the public script, a scan without a CSV does not count). Predictions whose
-// "catid_id" key is not in the scan's appearances, or that exceed its count, are skipped; the
-// rest are matched in file order against the scan's GT models of the same synset, in file order;
-// the first GT that passes all three thresholds is counted and removed.
+// Scores `predictions` (scan id -> CSV rows, as ReadPredictionFolder returns them) row by row as
+// the public script's loop does. Only scans that have predictions and annotations are evaluated
+// (as in the public script, a scan without a CSV does not count; one with an empty CSV counts with
+// nothing aligned). A row whose "catid_id" key (fields as read, not stripped) is not in the scan's
+// appearances, or beyond its count, is skipped before its numbers are looked at: so a header row
+// is skipped. Otherwise it uses up one appearance; a row that cannot be scored (PredictionRow::
+// error: too few fields, a number that is not one) throws InputError naming file and line (the
+// public script stops there too); the rest are compared in file order with the scan's remaining
+// GT models of the same synset, in file order, and the first GT that passes all three thresholds
+// is counted and removed. Tolerated oddities (FindPredictionRowIssues) are scored as the public
+// script scores them and warned about once per file; with options.strict they throw.
 BenchmarkResult EvaluateBenchmark(const std::vector<ScanAnnotation>& annotations,
                                   const CadAppearances& appearances,
                                   const std::map<std::string, std::vector<PredictionRow>>& predictions,
                                   const BenchmarkOptions& options = BenchmarkOptions());
 
-// The ground truth of `scan`, written as benchmark predictions (pose in the scan frame).
+// The ground truth of `scan`, written as benchmark predictions (pose in the scan frame, as the
+// public script decomposes it; a model with one flat axis keeps its near-zero scale). Throws
+// InputError naming the scan and model when a pose cannot be decomposed.
 std::vector<PredictionRow> GroundTruthAsPredictions(const ScanAnnotation& scan);
 
 enum class TableLayout {

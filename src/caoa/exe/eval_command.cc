@@ -1,8 +1,9 @@
 #include "caoa/exe/eval_command.h"
 
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <cstdio>
+#include <map>
+#include <set>
 
 #include "caoa/exe/commands.h"
 #include "caoa/util/check.h"
@@ -18,6 +19,7 @@ std::vector<ScanAnnotation> ReadAnnotations(const std::string& path) {
 }  // namespace
 
 void EvalCommandOptions::Check() const {
+  benchmark.Check();  // Usage errors first: a bad threshold names its option.
   CAOA_CHECK_INPUT(!annotations.empty(), "--annotations", "required");
   CAOA_CHECK_INPUT(FileExists(annotations) || DirectoryExists(annotations), annotations,
                    "annotations not found");
@@ -60,18 +62,27 @@ int WriteGroundTruthCsvs(const std::string& annotations, const std::string& out_
                          const std::vector<std::string>& only_scans) {
   CAOA_CHECK_INPUT(FileExists(annotations) || DirectoryExists(annotations), annotations,
                    "annotations not found");
-  CreateDirectories(out_dir);
-  int written = 0;
+  // Everything is read and converted before the first file is written: a failure leaves the
+  // output folder as it was.
+  const std::set<std::string> wanted(only_scans.begin(), only_scans.end());
+  std::map<std::string, std::vector<PredictionRow>> files;
   for (const ScanAnnotation& scan : ReadAnnotations(annotations)) {
-    if (!only_scans.empty() &&
-        std::find(only_scans.begin(), only_scans.end(), scan.id_scan) == only_scans.end()) {
-      continue;
-    }
-    WritePredictionCsv(JoinPaths(out_dir, scan.id_scan + ".csv"), GroundTruthAsPredictions(scan));
-    ++written;
+    if (!wanted.empty() && !wanted.count(scan.id_scan)) continue;
+    CAOA_CHECK_INPUT(!files.count(scan.id_scan), annotations,
+                     "scan " << scan.id_scan << " is annotated twice");
+    files[scan.id_scan] = GroundTruthAsPredictions(scan);
   }
-  CAOA_CHECK_INPUT(written > 0, annotations, "no matching scans");
-  return written;
+  std::string missing;
+  for (const std::string& id : wanted) {
+    if (!files.count(id)) missing += (missing.empty() ? "" : ", ") + id;
+  }
+  CAOA_CHECK_INPUT(missing.empty(), annotations, "no annotation for --scans " << missing);
+  CAOA_CHECK_INPUT(!files.empty(), annotations, "no annotated scans");
+  CreateDirectories(out_dir);
+  for (const auto& [id_scan, rows] : files) {
+    WritePredictionCsv(JoinPaths(out_dir, id_scan + ".csv"), rows);
+  }
+  return static_cast<int>(files.size());
 }
 
 int RunGtToCsv(int argc, char** argv) {
@@ -104,6 +115,10 @@ int RunEval(int argc, char** argv) {
   app.add_option("--max-translation", options.benchmark.max_translation_m, "metres (0.2)");
   app.add_option("--max-rotation", options.benchmark.max_rotation_deg, "degrees (20)");
   app.add_option("--max-scale", options.benchmark.max_scale_percent, "percent (20)");
+  app.add_flag("--strict", options.benchmark.strict,
+               "stop (exit 2) at the first warning: rows the public script tolerates (NaN, zero or "
+               "negative scale, zero or non-unit quaternion, extra columns), an empty file, ids "
+               "with surrounding spaces, scans without annotations or appearances");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   RunEvalJob(options);
   return 0;

@@ -15,16 +15,19 @@ struct EvalCommandOptions {
   std::string predictions;  // Folder of <scan>.csv.
   std::string output_json;  // Optional: write the machine-readable result here.
   std::string label = "predictions";  // Row label in the printed tables.
-  BenchmarkOptions benchmark;
-  void Check() const;  // Throws InputError on missing inputs.
+  BenchmarkOptions benchmark;  // Thresholds and --strict.
+  void Check() const;  // Throws InputError on bad thresholds (naming the option), missing inputs.
 };
 
 // Loads everything, scores, prints both table layouts to stdout, writes the JSON (atomically).
 BenchmarkResult RunEvalJob(const EvalCommandOptions& options);
 
 // Reads Scan2CAD annotations (full_annotations.json or a folder of S2C-Completion files) and
-// writes their ground truth as benchmark prediction CSVs (<out>/<scan>.csv), optionally only for
-// the scans listed. Returns the number of files written.
+// writes their ground truth as benchmark prediction CSVs (<out>/<scan>.csv, with a header row),
+// optionally only for the scans listed. Models with a degenerate scale (one component near 1e-12,
+// as in 74 real models) are written as they are. Everything is read and converted first: on an
+// InputError (unreadable annotations, a listed scan without annotation, a pose that cannot be
+// decomposed) nothing is written. Returns the number of files written.
 int WriteGroundTruthCsvs(const std::string& annotations, const std::string& out_dir,
                          const std::vector<std::string>& only_scans = {});
 

@@ -50,7 +50,17 @@ const std::vector<CorpusReader>& CorpusReaders() {
       {"instance_mask_4_vertices", [](const std::string& p) { ReadInstanceMask(p, kMaskVertices); }},
       {"instance_list_4_vertices",
        [](const std::string& p) { ReadInstancePredictions(p, kMaskVertices); }},
+      // Prediction CSVs read strictly (what `caoa eval --strict` refuses in a scored row) ...
       {"prediction_csv", [](const std::string& p) { ReadPredictionCsv(p); }},
+      // ... and those `caoa eval` refuses even without --strict, once the row's CAD key is
+      // allowed: the rows the public script stops on (too few fields, a number Python's float()
+      // refuses). Rows of fewer than two fields are skipped there, as here.
+      {"prediction_csv_eval",
+       [](const std::string& p) {
+         for (const PredictionRow& row : ReadPredictionRows(p)) {
+           if (!row.header && row.num_fields >= 2) CheckPredictionRowScorable(row, false);
+         }
+       }},
   };
   return readers;
 }
