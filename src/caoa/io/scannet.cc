@@ -8,6 +8,7 @@
 #include "caoa/io/ply.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
+#include "caoa/util/logging.h"
 #include "caoa/util/string.h"
 
 namespace caoa {
@@ -178,6 +179,7 @@ ScanInstances BuildInstances(const Aggregation& aggregation, const Segmentation&
   }
   ScanInstances result;
   result.vertex_instance.assign(segmentation.seg_indices.size(), -1);
+  std::set<int> unknown;
   int nostuff = 0;
   for (size_t g = 0; g < aggregation.seg_groups.size(); ++g) {
     const SegGroup& group = aggregation.seg_groups[g];
@@ -189,7 +191,10 @@ ScanInstances BuildInstances(const Aggregation& aggregation, const Segmentation&
     for (int segment : group.segments) {
       CAOA_CHECK_INPUT(segment >= 0, path, "segGroups[" << g << "]: negative segment id");
       const auto it = vertices_of_segment.find(segment);
-      if (it == vertices_of_segment.end()) continue;
+      if (it == vertices_of_segment.end()) {
+        unknown.insert(segment);
+        continue;
+      }
       for (int v : it->second) result.vertex_instance[v] = static_cast<int>(g);
     }
     result.instances.push_back(std::move(instance));
@@ -197,6 +202,16 @@ ScanInstances BuildInstances(const Aggregation& aggregation, const Segmentation&
   for (size_t v = 0; v < result.vertex_instance.size(); ++v) {
     const int g = result.vertex_instance[v];
     if (g >= 0) result.instances[g].vertices.push_back(static_cast<int>(v));
+  }
+  result.unknown_segments.assign(unknown.begin(), unknown.end());
+  if (!unknown.empty()) {
+    std::string ids;
+    for (size_t i = 0; i < result.unknown_segments.size() && i < 10; ++i) {
+      ids += (i ? ", " : "") + std::to_string(result.unknown_segments[i]);
+    }
+    if (unknown.size() > 10) ids += StrCat(", ... (", unknown.size(), " in all)");
+    LOG(WARNING) << path << ": segment ids not in the segmentation (a segs file of another "
+                 << "scan or version?), their groups lose those segments: " << ids;
   }
   return result;
 }
@@ -221,13 +236,16 @@ ScanNetScene ReadScanNetScene(const std::string& scene_dir, const std::string& s
   if (FileExists(paths.meta)) scene.meta = ReadSceneMeta(paths.meta);
   const bool has_segs = FileExists(paths.segs);
   const bool has_aggregation = FileExists(paths.aggregation);
-  CAOA_CHECK_INPUT(has_segs == has_aggregation, has_segs ? paths.aggregation : paths.segs,
-                   "missing: a segmentation needs its aggregation and vice versa");
+  CAOA_CHECK_INPUT(has_segs || !has_aggregation, paths.segs,
+                   "missing: the aggregation " << paths.aggregation << " needs this segmentation");
   if (has_segs) {
     scene.segmentation = ReadSegmentation(paths.segs);
     CAOA_CHECK_INPUT(scene.segmentation.seg_indices.size() == scene.mesh.NumVertices(), paths.segs,
                      "has " << scene.segmentation.seg_indices.size() << " segIndices but the mesh "
                             << paths.mesh << " has " << scene.mesh.NumVertices() << " vertices");
+  }
+  // A segmentation without an aggregation is a ScanNet test scan: segments, no instances.
+  if (has_aggregation) {
     scene.aggregation = ReadAggregation(paths.aggregation);
     scene.instances = BuildInstances(scene.aggregation, scene.segmentation, paths.aggregation);
   }

@@ -67,6 +67,9 @@ struct ScanInstance {
 struct ScanInstances {
   std::vector<int> vertex_instance;  // Per vertex: index into `instances`, or -1.
   std::vector<ScanInstance> instances;
+  // Segment ids that the aggregation lists but the segmentation does not have (sorted, once
+  // each): a mismatched pair of files. BuildInstances warns naming the file and the ids.
+  std::vector<int> unknown_segments;
 
   // The instance with this S2C-Completion scannet_instance_id, or nullptr (id -1 or unknown).
   const ScanInstance* FindByNostuffIndex(int scannet_instance_id) const;
@@ -77,7 +80,8 @@ const std::set<std::string>& DefaultStuffLabels();
 
 // Vertices whose segment is in a group get that group's instance (a later group overrides an
 // earlier one, as ScanNet's own export scripts do). Throws InputError when a segment id is
-// negative. `path_for_errors` names the aggregation file.
+// negative; segment ids the segmentation lacks are skipped with a warning (unknown_segments).
+// `path_for_errors` names the aggregation file.
 ScanInstances BuildInstances(const Aggregation& aggregation, const Segmentation& segmentation,
                              const std::string& path_for_errors,
                              const std::set<std::string>& stuff_labels = DefaultStuffLabels());
@@ -97,8 +101,10 @@ struct ScanNetPaths {
   static ScanNetPaths ForScene(const std::string& scene_dir, const std::string& scene_id);
 };
 
-// Reads the mesh, and the segs + aggregation when present (both or neither); the meta file when
-// present. Throws InputError when the segmentation's vertex count differs from the mesh's.
+// Reads the mesh, the segs when present, the aggregation when present (it needs the segs; the segs
+// alone are a ScanNet test scan: an over-segmentation without instances), the meta file when
+// present. Throws InputError when the segmentation's vertex count differs from the mesh's or an
+// aggregation has no segs.
 ScanNetScene ReadScanNetScene(const std::string& scene_dir, const std::string& scene_id = "");
 
 }  // namespace caoa

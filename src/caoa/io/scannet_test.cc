@@ -28,6 +28,20 @@ TEST(ScanNet, BuildInstancesNumbersNonStuffGroups) {
   EXPECT_EQ(instances.FindByNostuffIndex(1)->label, "table");
   EXPECT_EQ(instances.FindByNostuffIndex(-1), nullptr);
   EXPECT_EQ(instances.instances[1].vertices, (std::vector<int>{1, 2}));
+  EXPECT_TRUE(instances.unknown_segments.empty());
+}
+
+// An aggregation that lists segments the segmentation lacks (files of different scans or
+// versions) is read with those segments dropped and reported, once each and sorted.
+TEST(ScanNet, BuildInstancesReportsSegmentIdsTheSegmentationLacks) {
+  Aggregation aggregation;
+  aggregation.seg_groups = {{0, 0, {10, 77}, "chair"}, {1, 1, {55, 77, 11}, "table"}};
+  Segmentation segmentation;
+  segmentation.seg_indices = {10, 11, 11};
+  const ScanInstances instances = BuildInstances(aggregation, segmentation, "agg.json");
+  EXPECT_EQ(instances.unknown_segments, (std::vector<int>{55, 77}));
+  EXPECT_EQ(instances.instances[0].vertices, (std::vector<int>{0}));
+  EXPECT_EQ(instances.instances[1].vertices, (std::vector<int>{1, 2}));
 }
 
 TEST(ScanNet, WriteReadRoundTrip) {
@@ -87,6 +101,34 @@ TEST(ScanNet, SegmentationVertexCountMustMatchMesh) {
   }
 }
 
+// A ScanNet test scan has a segmentation and no aggregation: it is read with its segments and
+// no instances; an aggregation without its segmentation is still refused, naming the missing file.
+TEST(ScanNet, SegmentationWithoutAggregationIsATestScan) {
+  ScopedTempDir dir;
+  const std::string scene = dir.File("scene0707_00");
+  CreateDirectories(scene);
+  TriangleMesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  mesh.faces = {{0, 1, 2}};
+  const ScanNetPaths paths = ScanNetPaths::ForScene(scene, "scene0707_00");
+  WritePlyMesh(paths.mesh, mesh);
+  WriteSegmentation(paths.segs, {"scene0707_00", {4, 4, 5}});
+  const ScanNetScene test_scan = ReadScanNetScene(scene);
+  EXPECT_EQ(test_scan.segmentation.seg_indices, (std::vector<int>{4, 4, 5}));
+  EXPECT_TRUE(test_scan.aggregation.seg_groups.empty());
+  EXPECT_TRUE(test_scan.instances.instances.empty());
+
+  std::remove(paths.segs.c_str());
+  WriteAggregation(paths.aggregation, {"scene0707_00", "x", {{0, 0, {4}, "chair"}}});
+  try {
+    ReadScanNetScene(scene);
+    FAIL();
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.path(), paths.segs);
+    EXPECT_NE(error.reason().find(paths.aggregation), std::string::npos) << error.what();
+  }
+}
+
 TEST(ScanNet, RealScene) {
   CAOA_REQUIRE_REAL_DATA();
   const ScanNetScene scene = ReadScanNetScene(RealDataDir() + "/scannet/scene0000_00");
@@ -94,6 +136,7 @@ TEST(ScanNet, RealScene) {
   EXPECT_EQ(scene.mesh.NumVertices(), 81369u);
   EXPECT_EQ(scene.segmentation.seg_indices.size(), 81369u);
   EXPECT_EQ(scene.aggregation.seg_groups.size(), 55u);
+  EXPECT_TRUE(scene.instances.unknown_segments.empty());  // Its two files agree.
   EXPECT_FALSE(scene.meta.axis_alignment.has_value());  // This scan has none.
   EXPECT_EQ(scene.meta.depth_width, 640);
   EXPECT_EQ(scene.meta.depth_height, 480);
