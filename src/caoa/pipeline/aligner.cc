@@ -14,6 +14,7 @@
 #include "caoa/capcm/model.h"
 #include "caoa/nn/runtime.h"
 #include "caoa/pipeline/model_assignment.h"
+#include "caoa/pipeline/object_size.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
@@ -345,6 +346,37 @@ struct SceneAligner::Impl {
     }
   }
 
+  // Removes the candidates whose pose gives their model an implausible size for its category
+  // (object_size.h); an object left with none is skipped with the reason of its first one.
+  template <typename Skip>
+  void DropImplausibleSizes(std::vector<PoseCandidate>* candidates, std::vector<ObjectWork>* work,
+                            const Skip& skip) {
+    std::vector<PoseCandidate> plausible;
+    std::map<size_t, std::string> reasons;  // Object -> the reason of its first rejected pose.
+    for (PoseCandidate& candidate : *candidates) {
+      const CadModel* model = library.Model(candidate.key);
+      const std::string reason =
+          model == nullptr ? std::string()
+                           : ImplausibleSizeReason(model->synset, model->bbox_half_extent,
+                                                   candidate.pose.scale);
+      if (reason.empty()) {
+        plausible.push_back(std::move(candidate));
+      } else {
+        reasons.emplace(candidate.object, reason + " with model " + candidate.key);
+      }
+    }
+    *candidates = std::move(plausible);
+    for (const auto& [object, reason] : reasons) {
+      const bool kept = std::any_of(candidates->begin(), candidates->end(),
+                                    [object = object](const PoseCandidate& candidate) {
+                                      return candidate.object == object;
+                                    });
+      if (kept || (*work)[object].failed) continue;
+      skip(*(*work)[object].object, reason);
+      (*work)[object].failed = true;
+    }
+  }
+
   SceneAlignment Align(const std::string& scan_id, const Points& scan_points,
                        const ScanObjects& objects, std::vector<std::string> candidate_models);
 };
@@ -577,6 +609,9 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
           candidate.pose = refined.pose;
           candidate.refinement_score = refined.score;
         });
+  }
+  if (options.reject_implausible_sizes) {
+    DropImplausibleSizes(&candidates, &work, skip);
   }
   // With several candidates per object, the fit decides (jointly under the counts).
   std::vector<const PoseCandidate*> chosen(work.size(), nullptr);

@@ -62,6 +62,11 @@ struct AlignerOptions {
   // the other objects leave unclaimed, after them and with only the models they leave, so they
   // never take a model from another object (--no-fallbacks).
   bool fill_unclaimed_models = true;
+  // Ours. A pose that scales its model to a size implausible for the model's category (posed box
+  // diagonal outside the range of the real Scan2CAD annotation, object_size.h) is dropped; an
+  // object left without a pose is skipped with the reason. The segmenter's merged clusters
+  // otherwise become tables 8.7 times their model's size (--no-size-check).
+  bool reject_implausible_sizes = true;
   float context_radius_m = 1.0f;  // R_ctxt; the paper's best value (100 cm).
   // Masks with fewer points are skipped: below ~30 points neither a box nor a completion is
   // meaningful (a CAPCM input of 2,048 points would repeat each point ~70 times).
