@@ -1,5 +1,7 @@
-// A file of fixed-size embeddings keyed by CAD model key ("<synset>_<id>"), so that library
-// models are embedded once (SEM symmetry vectors, retrieval descriptors).
+// A file of fixed-size embeddings keyed by a string naming a CAD model, so that library models
+// are embedded once (SEM symmetry vectors, retrieval descriptors). `caoa align` keys them by
+// "<synset>_<id>@<SHA-256 of the mesh file>" (pipeline/aligner.cc), so that a library whose ids
+// name other meshes gets new embeddings; the trainers' SEM cache by the model key alone.
 //
 // File layout (little-endian): magic "CAOAEMB1", u32 dimension, u32 count, u32 tag length, tag
 // bytes, then per entry u32 key length, key bytes, dimension x f32; finally u64 checksum (MixBits

@@ -124,6 +124,9 @@ struct RankedModel {
   double similarity = 0.0;
 };
 
+// Appended to the caches' tags: entries are keyed "<model key>@<mesh SHA-256>" (CacheKey).
+constexpr const char* kCacheKeyScheme = ";keys=model@mesh-sha256";
+
 constexpr const char* kClaimedByOthers =
     "classified as no CAD object; the scan's models of its categories went to other objects";
 
@@ -176,14 +179,24 @@ struct SceneAligner::Impl {
     const auto cache_path = [&](const char* name) {
       return options.cache_dir.empty() ? std::string() : JoinPaths(options.cache_dir, name);
     };
+    // The tags name the weights and the key scheme (CacheKey), so that caches of other weights
+    // or of the old scheme (model key alone) start afresh.
     retrieval_embeddings = std::make_unique<LibraryEmbeddings>(
-        retrieval->options().embedding_dim, "retrieval:" + retrieval->Fingerprint(),
+        retrieval->options().embedding_dim,
+        "retrieval:" + retrieval->Fingerprint() + kCacheKeyScheme,
         cache_path("retrieval_embeddings.bin"));
     if (sem) {
-      sem_embeddings = std::make_unique<LibraryEmbeddings>(sem->options().embedding_dim,
-                                                           "sem:" + sem->Fingerprint(),
-                                                           cache_path("sem_embeddings.bin"));
+      sem_embeddings = std::make_unique<LibraryEmbeddings>(
+          sem->options().embedding_dim, "sem:" + sem->Fingerprint() + kCacheKeyScheme,
+          cache_path("sem_embeddings.bin"));
     }
+  }
+
+  // The key of a model's embeddings in the caches: its model key and the SHA-256 of its mesh file
+  // (a library whose ids name other meshes gets new embeddings); "" when the file is unreadable.
+  std::string CacheKey(const std::string& key) {
+    const std::string& hash = library.MeshHash(key);
+    return hash.empty() ? std::string() : key + "@" + hash;
   }
 
   // Descriptors of the pool's models that are not cached yet; models that cannot be read are
@@ -192,7 +205,9 @@ struct SceneAligner::Impl {
     EmbeddingCache& cache = retrieval_embeddings->cache();
     std::vector<std::string> missing, usable;
     for (const std::string& key : *pool) {
-      if (cache.Contains(key)) {
+      const std::string cache_key = CacheKey(key);
+      if (cache_key.empty()) continue;
+      if (cache.Contains(cache_key)) {
         usable.push_back(key);
       } else if (library.SurfacePoints(key, options.cad_points) != nullptr) {
         missing.push_back(key);
@@ -207,7 +222,7 @@ struct SceneAligner::Impl {
         sets.push_back(*library.SurfacePoints(missing[i], options.cad_points));
       }
       const auto embeddings = retrieval->EmbedBatch(sets);
-      for (size_t i = start; i < end; ++i) cache.Put(missing[i], embeddings[i - start]);
+      for (size_t i = start; i < end; ++i) cache.Put(CacheKey(missing[i]), embeddings[i - start]);
       retrieval_embeddings->MarkChanged();
     }
     *pool = std::move(usable);
@@ -215,13 +230,15 @@ struct SceneAligner::Impl {
 
   const std::vector<float>& SemVector(const std::string& key) {
     EmbeddingCache& cache = sem_embeddings->cache();
-    if (!cache.Contains(key)) {
+    const std::string cache_key = CacheKey(key);
+    CAOA_CHECK(!cache_key.empty()) << "CAD model " << key << " unreadable";
+    if (!cache.Contains(cache_key)) {
       const Points* points = library.SurfacePoints(key, sem->options().num_points);
       CAOA_CHECK(points != nullptr) << "CAD model " << key << " unreadable";
-      cache.Put(key, sem->Embed(*points));
+      cache.Put(cache_key, sem->Embed(*points));
       sem_embeddings->MarkChanged();
     }
-    return *cache.Find(key);
+    return *cache.Find(cache_key);
   }
 
   // The synsets an object may take: its candidate synsets or, for an object with a category
@@ -475,7 +492,7 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
       ObjectWork& item = work[i];
       EmbedPool(&item.pool);
       for (const std::string& key : item.pool) {
-        const std::vector<float>& model = *retrieval_embeddings->cache().Find(key);
+        const std::vector<float>& model = *retrieval_embeddings->cache().Find(CacheKey(key));
         double dot = 0.0;
         for (size_t d = 0; d < model.size(); ++d) dot += model[d] * descriptors[i][d];
         ranked[i].push_back({key, dot});

@@ -1,6 +1,7 @@
 #include "caoa/pipeline/cad_pool.h"
 
 #include "caoa/align/point_prep.h"
+#include "caoa/segment/sha256.h"
 #include "caoa/util/check.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/random.h"
@@ -50,6 +51,21 @@ const CadModel* CadPool::Model(const std::string& key) {
     failures_[key] = error.what();
     return nullptr;
   }
+}
+
+const std::string& CadPool::MeshHash(const std::string& key) {
+  if (const auto it = mesh_hashes_.find(key); it != mesh_hashes_.end()) return it->second;
+  std::string hash;
+  const auto entry = entries_.find(key);
+  if (entry != entries_.end()) {
+    try {
+      hash = Sha256OfFile(entry->second.obj_path);
+    } catch (const Error& error) {
+      LOG(WARNING) << "CAD model " << key << " skipped: " << error.what();
+      failures_[key] = error.what();
+    }
+  }
+  return mesh_hashes_.emplace(key, hash).first->second;
 }
 
 const Points* CadPool::SurfacePoints(const std::string& key, int count) {

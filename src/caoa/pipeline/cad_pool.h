@@ -33,6 +33,11 @@ class CadPool {
   // `count` surface samples of the model in its CAD frame (deterministic in the key), or null.
   const Points* SurfacePoints(const std::string& key, int count);
 
+  // SHA-256 of the model's mesh file (read once per pool), "" when it cannot be read: library
+  // embeddings are cached under it, so that a library whose ids now name other meshes does not
+  // reuse the embeddings of the old ones.
+  const std::string& MeshHash(const std::string& key);
+
   // Model key -> why it could not be used (missing or malformed file, no surface).
   const std::map<std::string, std::string>& failures() const { return failures_; }
 
@@ -42,6 +47,7 @@ class CadPool {
   std::map<std::string, std::unique_ptr<CadModel>> models_;
   std::map<std::pair<std::string, int>, Points> samples_;
   std::map<std::string, std::string> failures_;
+  std::map<std::string, std::string> mesh_hashes_;
 };
 
 }  // namespace caoa
