@@ -10,6 +10,7 @@
 #include "caoa/pipeline/benchmark.h"
 #include "caoa/pipeline/box_eval.h"
 #include "caoa/segment/segment.h"
+#include "caoa/segment/sha256.h"
 #include "caoa/sim/world.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -37,10 +38,8 @@ std::string DefaultSegmenterPath() {
   return CAOA_DEFAULT_SEGMENTER;
 }
 
-const Segmentation* OverSegmentationOf(const ScanNetScene& scene) {
-  const bool covers = !scene.segmentation.seg_indices.empty() &&
-                      scene.segmentation.seg_indices.size() == scene.mesh.NumVertices();
-  return covers ? &scene.segmentation : nullptr;
+std::string SegmenterSettings(const std::string& path, double runner_up_ratio) {
+  return StrCat("segmenter sha256 ", Sha256OfFile(path), ", runner-up ratio ", runner_up_ratio);
 }
 
 std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(const std::string& path,
@@ -111,31 +110,34 @@ int RunAlign(int argc, char** argv) {
   bool quiet = false;
   CLI::App app("Align CAD models to the objects of scans (CAOA, or the FPFH / SHOT baselines)",
                "caoa align");
+  // Every option's help shows its default value (flags have none).
+  app.option_defaults()->always_capture_default();
   app.add_option("--scans", scan_arguments,
                  "scene folders (ScanNet layout), PLY files, or folders of scene folders");
   app.add_option("--scan-list", scan_list, "file with one scan path per line");
   app.add_option("--library", job.library, "CAD library root (ShapeNet layout)")->required();
-  app.add_option("--models", job.models_dir, "weights folder (default: the shipped models)");
+  app.add_option("--models", job.models_dir, "weights folder (the shipped models)");
   app.add_option("--out", job.out_dir, "output folder")->required();
-  app.add_option("--masks", masks, "instance masks: gt | predicted | segmenter (gt)");
+  app.add_option("--masks", masks, "instance masks: gt | predicted | segmenter");
   std::string segmenter = DefaultSegmenterPath();
   app.add_option("--segmenter", segmenter, "--masks segmenter: the model (shipped one by default)");
   double runner_up_ratio = kDefaultRunnerUpRatio;
   app.add_option("--runner-up-ratio", runner_up_ratio,
                  "--masks segmenter: also consider a category whose probability is at least this "
-                 "times the best one's (0.3; above 1: the best category only)");
+                 "times the best one's (above 1: the best category only)");
   app.add_option("--predictions", job.predictions_dir,
                  "--masks predicted: folder of <scan>.txt in the ScanNet instance format");
   app.add_option("--min-confidence", job.min_confidence, "--masks predicted: skip below this");
   app.add_option("--cad-appearances", job.cad_appearances,
-                 "Scan2CAD cad_appearances.json: retrieve only each scan's models");
-  app.add_option("--method", method, "caoa | fpfh | shot (caoa)");
+                 "retrieve only each scan's models, counted: a Scan2CAD cad_appearances.json, or "
+                 "a full_annotations.json or folder of S2C per-scene files to derive it from");
+  app.add_option("--method", method, "caoa | fpfh | shot");
   app.add_flag("--no-completion", no_completion, "OCAM on the partial points (ablation)");
   app.add_flag("--no-context", no_context, "CAPCM without context points (ablation)");
   app.add_flag("--no-sem", no_sem, "OCAM without the symmetry vector (ablation)");
   app.add_flag("--no-refine", no_refine, "OCAM's pose without the upright heading refinement");
   app.add_option("--fit-candidates", job.aligner.fit_candidates,
-                 "pose each object with its N most similar models and keep the best fit (3; 1 = "
+                 "pose each object with its N most similar models and keep the best fit (1 = "
                  "the most similar only)");
   bool no_count_assignment = false;
   app.add_flag("--no-count-assignment", no_count_assignment,
@@ -145,14 +147,20 @@ int RunAlign(int argc, char** argv) {
   app.add_flag("--no-fallbacks", no_fallbacks,
                "--masks segmenter with --cad-appearances: do not align clusters taken for no CAD "
                "object for the scan's model slots that the other objects leave unclaimed");
-  app.add_option("--context-radius", job.aligner.context_radius_m, "R_ctxt in metres (1.0)");
-  app.add_option("--min-points", job.aligner.min_object_points, "skip smaller masks (30)");
+  bool no_size_check = false;
+  app.add_flag("--no-size-check", no_size_check,
+               "keep poses that give a model a size implausible for its category (real Scan2CAD "
+               "size range, times 2)");
+  app.add_option("--context-radius", job.aligner.context_radius_m, "R_ctxt in metres");
+  app.add_option("--min-points", job.aligner.min_object_points, "skip smaller masks");
   app.add_option("--threads", job.aligner.num_threads, "LibTorch threads (0 = all cores)");
   app.add_option("--cache-dir", cache_dir, "library embedding cache (default <out>/cache)");
   app.add_option("--shard", shard, "i/N: align scan k when k mod N == i");
-  app.add_flag("--resume", job.resume, "keep scans whose alignment.json exists");
+  app.add_flag("--resume", job.resume,
+               "keep scans whose alignment.json exists and records the same settings (others are "
+               "aligned again)");
   app.add_option("--max-scan-vertices", job.max_scan_vertices,
-                 "refuse scans with more mesh vertices (3000000, twice ScanNet's densest)");
+                 "refuse scans with more mesh vertices (twice ScanNet's densest)");
   app.add_flag("--no-render", no_render, "skip the PNG renders");
   app.add_flag("--quiet", quiet, "no progress output");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
@@ -161,6 +169,7 @@ int RunAlign(int argc, char** argv) {
   job.masks = ParseMaskSource(masks);
   if (job.masks == MaskSource::kSegmenter) {
     job.segment = LoadSegmenterMasks(segmenter, runner_up_ratio);
+    job.mask_settings = SegmenterSettings(segmenter, runner_up_ratio);
   }
   job.aligner.method = ParseAlignMethod(method);
   job.aligner.use_completion = !no_completion;
@@ -169,6 +178,7 @@ int RunAlign(int argc, char** argv) {
   job.aligner.refine_pose = !no_refine;
   job.aligner.fill_unclaimed_models = !no_fallbacks;
   job.aligner.respect_candidate_counts = !no_count_assignment;
+  job.aligner.reject_implausible_sizes = !no_size_check;
   job.aligner.cache_dir = cache_dir.empty() ? JoinPaths(job.out_dir, "cache") : cache_dir;
   job.outputs.write_render = !no_render;
   job.shard = ParseShard(shard);

@@ -15,9 +15,9 @@ std::string DefaultModelsDir();
 // The shipped segmenter: $CAOA_SEGMENTER when set, else <source
 // tree>/models/segmenter/segmenter.json.
 std::string DefaultSegmenterPath();
-// The scene's over-segmentation when it covers every vertex (a scan folder with segs), else null:
-// what the built-in segmenter is given.
-const Segmentation* OverSegmentationOf(const ScanNetScene& scene);
+// The SHA-256 of the segmenter model and the runner-up ratio: what decides its masks
+// (AlignJobOptions::mask_settings).
+std::string SegmenterSettings(const std::string& path, double runner_up_ratio);
 // Masks from the built-in segmenter (segment/segment.h) for AlignJobOptions::segment. Each object
 // carries the classifier's CategoryRanking with `runner_up_ratio` (scan_objects.h): its class and
 // runners-up, redrawn by the aligner among the scan's candidate models' categories when they are

@@ -12,6 +12,7 @@
 #include "caoa/io/instance_masks.h"
 #include "caoa/io/json.h"
 #include "caoa/pipeline/align_job.h"
+#include "caoa/pipeline/segment_job.h"
 #include "caoa/segment/features.h"
 #include "caoa/segment/segment.h"
 #include "caoa/segment/sha256.h"
@@ -137,36 +138,36 @@ int RunTrainSegmenterImpl(int argc, char** argv) {
 int RunTrainSegmenter(int argc, char** argv) { return RunTrainSegmenterImpl(argc, argv); }
 
 int RunSegment(int argc, char** argv) {
+  SegmentJobOptions job;
+  job.segmenter = DefaultSegmenterPath();
   std::vector<std::string> scan_arguments;
-  std::string model = DefaultSegmenterPath(), out, shard_text = "0/1";
+  std::string shard_text = "0/1";
+  bool quiet = false;
   CLI::App app("Instance masks of scans from the built-in segmenter, written in the ScanNet "
-               "instance-prediction format (<out>/<scan>.txt + <out>/pred_mask/...)",
+               "instance-prediction format (<out>/<scan>.txt + <out>/pred_mask/...); continues "
+               "past failing scans",
                "caoa segment");
-  app.add_option("--scans", scan_arguments, "scene folders or folders of scene folders")
+  app.option_defaults()->always_capture_default();
+  app.add_option("--scans", scan_arguments,
+                 "scene folders, PLY files, or folders of scene folders")
       ->required();
-  app.add_option("--segmenter", model, "model (the shipped one by default)");
-  app.add_option("--out", out, "output folder")->required();
-  app.add_option("--shard", shard_text, "i/N");
+  app.add_option("--segmenter", job.segmenter, "model (the shipped one by default)");
+  app.add_option("--out", job.out_dir, "output folder")->required();
+  app.add_option("--shard", shard_text, "i/N: segment scan k when k mod N == i");
+  app.add_option("--max-scan-vertices", job.max_scan_vertices,
+                 "refuse scans with more mesh vertices");
+  app.add_flag("--resume", job.resume,
+               "keep scans that an earlier run of this shard wrote with the same model");
+  app.add_flag("--quiet", quiet, "no progress output");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
-  const InstanceSegmenter segmenter = InstanceSegmenter::Load(model);
-  const Shard shard = ParseShard(shard_text);
-  const std::vector<std::string> scans = ExpandScanPaths(scan_arguments);
-  CreateDirectories(out);
-  Progress progress("segment", scans.size());
-  int written = 0;
-  for (size_t i = 0; i < scans.size(); ++i) {
-    if (!shard.Owns(i)) continue;
-    const ScanNetScene scene = ReadScanInput(scans[i]);
-    const std::vector<PredictedInstance> instances = ToPredictedInstances(
-        segmenter.Segment(scene.mesh.vertices, OverSegmentationOf(scene)), scene.scene_id);
-    WriteInstancePredictions(JoinPaths(out, scene.scene_id + ".txt"), instances,
-                             scene.mesh.NumVertices());
-    ++written;
-    progress.Advance(1, StrCat(scene.scene_id, ": ", instances.size(), " instances"));
-  }
-  progress.Finish();
-  std::printf("wrote instance predictions of %d scans to %s\n", written, out.c_str());
-  return 0;
+  if (quiet) Progress::SetEnabled(false);
+  job.shard = ParseShard(shard_text);
+  job.scans = ExpandScanPaths(scan_arguments);
+  const SegmentJobReport report = RunSegmentJob(job);
+  std::printf("%s", report.Summary().c_str());
+  std::printf("wrote instance predictions to %s (summary %s)\n", job.out_dir.c_str(),
+              report.summary_path.c_str());
+  return report.failures.empty() ? 0 : 1;
 }
 
 int RunEvalSegmenter(int argc, char** argv) {

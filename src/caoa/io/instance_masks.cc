@@ -1,6 +1,7 @@
 #include "caoa/io/instance_masks.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "caoa/util/check.h"
@@ -77,6 +78,9 @@ void WriteInstancePredictions(const std::string& list_path,
                               const std::vector<PredictedInstance>& instances,
                               size_t num_vertices) {
   const std::string dir = Dirname(list_path);
+  // The list goes last and an earlier one first: while the masks are replaced no list names them,
+  // so a kill part-way leaves no list (`caoa segment --resume` redoes the scan).
+  std::remove(list_path.c_str());
   std::string list;
   for (const PredictedInstance& instance : instances) {
     const std::string mask_path = JoinPaths(dir, instance.mask_file);

@@ -31,7 +31,8 @@ std::vector<PredictedInstance> ReadInstancePredictions(const std::string& list_p
 // Reads one mask file (exactly num_vertices lines of 0/1); returns the vertex indices set to 1.
 std::vector<int> ReadInstanceMask(const std::string& mask_path, size_t num_vertices);
 
-// Writes the list and the masks (into `<dir of list>/<mask_file>`), all atomically.
+// Writes the list and the masks (into `<dir of list>/<mask_file>`), all atomically: an earlier
+// list is removed first and the new one written last.
 void WriteInstancePredictions(const std::string& list_path,
                               const std::vector<PredictedInstance>& instances,
                               size_t num_vertices);

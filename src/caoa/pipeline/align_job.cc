@@ -8,6 +8,7 @@
 #include "caoa/io/json.h"
 #include "caoa/io/ply.h"
 #include "caoa/io/scan2cad.h"
+#include "caoa/segment/sha256.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
@@ -41,8 +42,9 @@ void AlignJobOptions::Check() const {
   CAOA_CHECK_INPUT(DirectoryExists(library), library, "CAD library folder not found");
   CAOA_CHECK_INPUT(DirectoryExists(models_dir), models_dir, "models folder not found");
   CAOA_CHECK_INPUT(!out_dir.empty(), "--out", "no output folder given");
-  CAOA_CHECK_INPUT(cad_appearances.empty() || FileExists(cad_appearances), cad_appearances,
-                   "cad_appearances file not found");
+  CAOA_CHECK_INPUT(cad_appearances.empty() || FileExists(cad_appearances) ||
+                       DirectoryExists(cad_appearances),
+                   cad_appearances, "cad_appearances file or annotation folder not found");
   CAOA_CHECK_INPUT(masks != MaskSource::kPredictions || DirectoryExists(predictions_dir),
                    predictions_dir.empty() ? "--predictions" : predictions_dir,
                    "instance-prediction folder not found");
@@ -114,6 +116,13 @@ std::optional<uint64_t> DeclaredPlyVertices(const std::string& path) {
   return std::nullopt;
 }
 
+// Whether `ply` is <dir>/<id>_vh_clean_2.ply with the segs or the aggregation of <id> in <dir>.
+bool HasScanNetSiblings(const std::string& ply, const std::string& id) {
+  if (Basename(ply) != id + "_vh_clean_2.ply") return false;
+  const ScanNetPaths paths = ScanNetPaths::ForScene(Dirname(ply), id);
+  return FileExists(paths.segs) || FileExists(paths.aggregation);
+}
+
 void CheckScanVertices(const std::string& mesh_path, uint64_t vertices, uint64_t max_vertices) {
   CAOA_CHECK_INPUT(vertices <= max_vertices, mesh_path,
                    "scan has " << vertices << " vertices, over the limit of " << max_vertices
@@ -121,6 +130,19 @@ void CheckScanVertices(const std::string& mesh_path, uint64_t vertices, uint64_t
 }
 
 }  // namespace
+
+std::string ScanIdOfInput(const std::string& path) {
+  if (!DirectoryExists(path)) return ScanIdOfPly(path);
+  std::string dir = path;
+  while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+  return Basename(dir);
+}
+
+const Segmentation* OverSegmentationOf(const ScanNetScene& scene) {
+  const bool covers = !scene.segmentation.seg_indices.empty() &&
+                      scene.segmentation.seg_indices.size() == scene.mesh.NumVertices();
+  return covers ? &scene.segmentation : nullptr;
+}
 
 ScanNetScene ReadScanInput(const std::string& path, uint64_t max_vertices) {
   std::string mesh_path = path;
@@ -137,8 +159,12 @@ ScanNetScene ReadScanInput(const std::string& path, uint64_t max_vertices) {
   ScanNetScene scene;
   if (DirectoryExists(path)) {
     scene = ReadScanNetScene(path);
+  } else if (const std::string id = ScanIdOfPly(path); HasScanNetSiblings(path, id)) {
+    LOG(INFO) << path << ": reading the ScanNet segmentation / aggregation of " << id
+              << " beside it";
+    scene = ReadScanNetScene(Dirname(path), id);
   } else {
-    scene.scene_id = ScanIdOfPly(path);
+    scene.scene_id = id;
     scene.mesh = ReadPlyMesh(path);
     CAOA_CHECK_INPUT(!scene.mesh.vertices.empty(), path, "scan has no vertices");
   }
@@ -184,6 +210,92 @@ std::vector<std::string> CandidateModels(const CadAppearances* appearances,
   return keys;
 }
 
+CadAppearances ReadCandidateAppearances(const std::string& path) {
+  if (DirectoryExists(path)) return AppearancesFromAnnotations(ReadS2cFolder(path));
+  // A full_annotations.json is an array of scan records, a cad_appearances.json an object.
+  std::ifstream in(path, std::ios::binary);
+  char first = 0;
+  in >> first;  // Skips white space.
+  if (first == '[') {
+    return AppearancesFromAnnotations(ReadFullAnnotations(path));
+  }
+  return ReadCadAppearances(path);
+}
+
+Json ResultSettings(const AlignJobOptions& options) {
+  const AlignerOptions& aligner = options.aligner;
+  Json weights = Json::object();
+  const ModelFiles files = aligner.FilesIn(options.models_dir);
+  for (const std::string* file : {&files.capcm, &files.retrieval, &files.sem, &files.ocam}) {
+    if (!file->empty() && FileExists(*file)) weights[Basename(*file)] = Sha256OfFile(*file);
+  }
+  Json settings = {{"method", AlignMethodName(aligner.method)},
+                   {"masks", MaskSourceName(options.masks)},
+                   {"completion", aligner.use_completion},
+                   {"context", aligner.use_context},
+                   {"sem", aligner.use_sem},
+                   {"refine", aligner.refine_pose},
+                   {"fit_candidates", aligner.fit_candidates},
+                   {"count_assignment", aligner.respect_candidate_counts},
+                   {"fallbacks", aligner.fill_unclaimed_models},
+                   {"size_check", aligner.reject_implausible_sizes},
+                   {"context_radius_m", aligner.context_radius_m},
+                   {"min_object_points", aligner.min_object_points},
+                   {"cad_points", aligner.cad_points},
+                   {"seed", aligner.seed},
+                   {"library", options.library},
+                   {"weights", weights}};
+  if (options.masks == MaskSource::kPredictions) {
+    settings["predictions"] = options.predictions_dir;
+    settings["min_confidence"] = options.min_confidence;
+  }
+  if (options.masks == MaskSource::kSegmenter) settings["segmenter"] = options.mask_settings;
+  return settings;
+}
+
+namespace {
+
+// Why a finished scan's alignment.json does not match `settings` ("" when it does): the names
+// of the settings that differ, or that it is unreadable or has none.
+std::string SettingsMismatch(const std::string& json_path, const Json& settings) {
+  Json stored;
+  try {
+    stored = ReadJsonFile(json_path);
+  } catch (const Error& error) {
+    return std::string("unreadable: ") + error.what();
+  }
+  if (!stored.is_object() || !stored.contains("settings") || !stored["settings"].is_object()) {
+    return "it records no settings";
+  }
+  std::string differ;
+  std::set<std::string> names;
+  for (const auto& [name, value] : settings.items()) names.insert(name);
+  for (const auto& [name, value] : stored["settings"].items()) names.insert(name);
+  for (const std::string& name : names) {
+    const Json& old_value = stored["settings"].contains(name) ? stored["settings"][name] : Json();
+    const Json& new_value = settings.contains(name) ? settings[name] : Json();
+    if (old_value != new_value) {
+      differ += (differ.empty() ? "" : ", ") + name + " " + old_value.dump() + " -> " +
+                new_value.dump();
+    }
+  }
+  return differ.empty() ? "" : "other settings: " + differ;
+}
+
+// The number of entries of an array field of a finished alignment.json (0 when absent).
+size_t CountOf(const Json& alignment, const char* field) {
+  return alignment.contains(field) && alignment[field].is_array() ? alignment[field].size() : 0;
+}
+
+std::string CandidatesFingerprint(const std::vector<std::string>& candidates) {
+  if (candidates.empty()) return "whole library";
+  std::string joined;
+  for (const std::string& key : candidates) joined += key + "\n";
+  return StrCat(candidates.size(), " models, sha256 ", Sha256Hex(joined));
+}
+
+}  // namespace
+
 AlignJobReport RunAlignJob(const AlignJobOptions& options) {
   options.Check();
   const Timer timer;
@@ -194,8 +306,14 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
   SceneAligner aligner(options.library, options.models_dir, options.aligner);
   std::unique_ptr<CadAppearances> appearances;
   if (!options.cad_appearances.empty()) {
-    appearances = std::make_unique<CadAppearances>(ReadCadAppearances(options.cad_appearances));
+    appearances =
+        std::make_unique<CadAppearances>(ReadCandidateAppearances(options.cad_appearances));
+    if (appearances->empty()) {
+      LOG(WARNING) << options.cad_appearances
+                   << " lists no scan: every scan is aligned against the whole library";
+    }
   }
+  const Json settings = ResultSettings(options);
 
   AlignJobReport report;
   std::vector<std::string> mine;
@@ -206,15 +324,34 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
   Json per_scan = Json::array();
   Progress progress("align", mine.size());
   for (const std::string& path : mine) {
-    std::string scan_id = DirectoryExists(path) ? Basename(path) : ScanIdOfPly(path);
+    std::string scan_id = ScanIdOfInput(path);
     const std::string json_path =
         JoinPaths(options.out_dir, "scans/" + scan_id + "/alignment.json");
+    const std::vector<std::string> candidates = CandidateModels(appearances.get(), scan_id);
+    std::string warning;
+    if (appearances != nullptr && candidates.empty()) {
+      warning = options.cad_appearances + " has no models of this scan: aligned against the "
+                "whole library";
+      LOG(WARNING) << scan_id << ": " << warning;
+    }
+    Json scan_settings = settings;
+    scan_settings["candidate_models"] = CandidatesFingerprint(candidates);
     if (options.resume && FileExists(json_path)) {
-      ++report.resumed_scans;
-      ++report.aligned_scans;
-      per_scan.push_back({{"scan_id", scan_id}, {"status", "kept"}});
-      progress.Advance(1, scan_id + " kept");
-      continue;
+      const std::string mismatch = SettingsMismatch(json_path, scan_settings);
+      if (mismatch.empty()) {
+        const Json kept = ReadJsonFile(json_path);
+        ++report.resumed_scans;
+        ++report.aligned_scans;
+        report.objects_aligned += static_cast<int>(CountOf(kept, "objects"));
+        report.objects_skipped += static_cast<int>(CountOf(kept, "skipped"));
+        per_scan.push_back({{"scan_id", scan_id},
+                            {"status", "kept"},
+                            {"objects", CountOf(kept, "objects")},
+                            {"skipped", CountOf(kept, "skipped")}});
+        progress.Advance(1, scan_id + " kept");
+        continue;
+      }
+      LOG(WARNING) << json_path << ": " << mismatch << "; aligning " << scan_id << " again";
     }
     try {
       const ScanNetScene scene = ReadScanInput(path, options.max_scan_vertices);
@@ -223,10 +360,12 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
       const ScanObjects objects = MasksOf(scene, path, options);
       report.segmentation_seconds += segmentation.ElapsedSeconds();
       const SceneAlignment alignment = aligner.Align(scan_id, scene.mesh.vertices, objects,
-                                                     CandidateModels(appearances.get(), scan_id));
+                                                     candidates);
       report.alignment_seconds += alignment.seconds.total;
+      SceneOutputOptions outputs = options.outputs;
+      outputs.settings = scan_settings;
       WriteSceneAlignment(options.out_dir, alignment, scene.mesh, aligner.library(),
-                          AlignMethodName(options.aligner.method), options.outputs);
+                          AlignMethodName(options.aligner.method), outputs);
       ++report.aligned_scans;
       report.objects_aligned += static_cast<int>(alignment.objects.size());
       report.objects_skipped += static_cast<int>(alignment.skipped.size());
@@ -243,6 +382,7 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
       per_scan.push_back({{"scan_id", scan_id}, {"status", "failed"}, {"reason", error.what()}});
       progress.Advance(1, scan_id + " FAILED");
     }
+    if (!warning.empty()) per_scan.back()["warning"] = warning;
   }
   progress.Finish();
   aligner.SaveCaches();
@@ -253,6 +393,7 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
                                           {"completion", options.aligner.use_completion},
                                           {"context", options.aligner.use_context},
                                           {"sem", options.aligner.use_sem},
+                                          {"settings", settings},
                                           {"shard", options.shard.ToString()},
                                           {"scans", per_scan},
                                           {"objects_aligned", report.objects_aligned},

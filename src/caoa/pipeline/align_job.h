@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "caoa/io/json.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/io/scannet.h"
 #include "caoa/pipeline/aligner.h"
@@ -39,17 +40,25 @@ struct AlignJobOptions {
   std::string library;     // CAD library root (ShapeNet layout).
   std::string models_dir;  // Weights (models/README.md).
   std::string out_dir;
-  // Scan2CAD cad_appearances.json: when given, retrieval is restricted to each scan's models.
+  // The scans' CAD counts, when given, restrict retrieval to each scan's models: a Scan2CAD
+  // cad_appearances.json, or annotations they are derived from as `caoa eval` does (a
+  // full_annotations.json or a folder of S2C-Completion per-scene files). A scan it lacks is
+  // aligned against the whole library, with a warning (also in the summary).
   std::string cad_appearances;
   MaskSource masks = MaskSource::kGroundTruth;
   std::string predictions_dir;  // kPredictions.
   double min_confidence = 0.0;  // kPredictions: masks below it are skipped.
-  // kSegmenter: instance masks of a scan (the exe layer binds the built-in segmenter here).
+  // kSegmenter: instance masks of a scan (the exe layer binds the built-in segmenter here) and
+  // what decides them (model hash, options), compared by --resume.
   std::function<ScanObjects(const ScanNetScene&)> segment;
+  std::string mask_settings;
   AlignerOptions aligner;
   SceneOutputOptions outputs;
   Shard shard;
-  bool resume = false;  // Keep scans whose alignment.json exists.
+  // Keep scans whose alignment.json exists and records the same settings (ResultSettings, and
+  // the scan's candidate models); a scan aligned with other settings is aligned again, with a
+  // warning naming them.
+  bool resume = false;
   // A scan with more mesh vertices is refused (recorded as that scan's failure) before its mesh
   // is read: see kDefaultMaxScanVertices.
   uint64_t max_scan_vertices = kDefaultMaxScanVertices;
@@ -68,6 +77,13 @@ struct AlignJobReport {
   std::string Summary() const;  // Human-readable lines.
 };
 
+// The settings that decide a scan's result (method, masks, ablations, counts, library, weights,
+// ...), written into each alignment.json as "settings" and compared by --resume.
+Json ResultSettings(const AlignJobOptions& options);
+
+// The CAD counts of --cad-appearances (see AlignJobOptions::cad_appearances). Throws InputError.
+CadAppearances ReadCandidateAppearances(const std::string& path);
+
 // A scan's candidate models from cad_appearances (null or an unknown scan: none), each key once
 // per occurrence, the list SceneAligner::Align keeps every model's count with.
 std::vector<std::string> CandidateModels(const CadAppearances* appearances,
@@ -80,10 +96,20 @@ std::vector<std::string> ListScanFolders(const std::string& dir);
 // expanded into its scenes (ListScanFolders).
 std::vector<std::string> ExpandScanPaths(const std::vector<std::string>& arguments);
 
-// A scan folder or PLY file as a scene (mesh only for a PLY file). Throws InputError, also for a
-// mesh of more than `max_vertices` vertices (checked in the PLY header, before the data is read).
+// The scan id of a --scans entry: the folder name, or the PLY file name without
+// "_vh_clean_2.ply" / ".ply".
+std::string ScanIdOfInput(const std::string& path);
+
+// A scan folder or PLY file as a scene. A PLY file named <id>_vh_clean_2.ply with the ScanNet
+// segs or aggregation of <id> beside it is read with them, as its folder would be; another PLY
+// file is a mesh only. Throws InputError, also for a mesh of more than `max_vertices` vertices
+// (checked in the PLY header, before the data is read).
 ScanNetScene ReadScanInput(const std::string& path,
                            uint64_t max_vertices = kDefaultMaxScanVertices);
+
+// The scene's over-segmentation when it covers every vertex (a scan with segs), else null: what
+// the built-in segmenter is given.
+const Segmentation* OverSegmentationOf(const ScanNetScene& scene);
 
 // Aligns every scan of the shard; writes <out>/summary[.<i>-of-<N>].json. Throws InputError only
 // for problems that concern all scans (options, weights, library); a scan's own problems are

@@ -27,7 +27,8 @@ Rgb ObjectColor(size_t index) { return PaletteColor(static_cast<int>(index)); }
 
 }  // namespace
 
-std::string SceneAlignmentJson(const SceneAlignment& alignment, const std::string& method) {
+std::string SceneAlignmentJson(const SceneAlignment& alignment, const std::string& method,
+                               const Json& settings) {
   Json objects = Json::array();
   for (const ObjectAlignment& object : alignment.objects) {
     objects.push_back(
@@ -67,6 +68,7 @@ std::string SceneAlignmentJson(const SceneAlignment& alignment, const std::strin
                            {"alignment", t.alignment},
                            {"refinement", t.refinement},
                            {"total", t.total}}}};
+  if (!settings.is_null()) document["settings"] = settings;
   return document.dump(1);
 }
 
@@ -169,7 +171,7 @@ SceneOutputPaths WriteSceneAlignment(const std::string& out_dir, const SceneAlig
   }
   // Last, so that a scan folder with alignment.json is complete (resume relies on it).
   paths.json = JoinPaths(scan_dir, "alignment.json");
-  WriteFileAtomic(paths.json, SceneAlignmentJson(alignment, method) + "\n");
+  WriteFileAtomic(paths.json, SceneAlignmentJson(alignment, method, options.settings) + "\n");
   return paths;
 }
 

@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include "caoa/align/embedding_cache.h"
 #include "caoa/align/point_prep.h"
 #include "caoa/dataset/s2c_builder.h"
 #include "caoa/eval/scan2cad_benchmark.h"
@@ -17,9 +18,13 @@
 #include "caoa/io/scan2cad.h"
 #include "caoa/pipeline/align_job.h"
 #include "caoa/pipeline/cad_pool.h"
+#include "caoa/pipeline/object_size.h"
 #include "caoa/pipeline/pose_refinement.h"
+#include "caoa/pipeline/segment_job.h"
 #include "caoa/pipeline/tiny_models.h"
+#include "caoa/render/color.h"
 #include "caoa/render/image.h"
+#include "caoa/segment/sha256.h"
 #include "caoa/sim/cad_library.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
@@ -130,6 +135,196 @@ TEST_F(PipelineTest, AlignsTinyScenesWritesEveryOutputAndScoresThem) {
   AlignJobOptions resume = Job(again.path());
   resume.resume = true;
   EXPECT_EQ(RunAlignJob(resume).resumed_scans, 2);
+}
+
+// --resume keeps a scan only when its alignment.json records the settings of this run, with its
+// counts; a scan aligned with other settings, or by an older caoa that recorded none, is aligned
+// again (and then kept by the next run with the same settings).
+TEST_F(PipelineTest, ResumeRedoesScansAlignedWithOtherSettingsAndKeepsCounts) {
+  ScopedTempDir out;
+  AlignJobOptions job = Job(out.path());
+  job.outputs.write_render = false;
+  job.aligner.fit_candidates = 1;
+  const AlignJobReport first = RunAlignJob(job);
+  ASSERT_TRUE(first.failures.empty()) << first.Summary();
+  ASSERT_GT(first.objects_aligned, 0);
+
+  job.resume = true;
+  const AlignJobReport kept = RunAlignJob(job);
+  EXPECT_EQ(kept.resumed_scans, 2);
+  EXPECT_EQ(kept.objects_aligned, first.objects_aligned);
+  EXPECT_EQ(kept.objects_skipped, first.objects_skipped);
+  const Json summary = ReadJsonFile(out.File("summary.json"));
+  EXPECT_EQ(summary["objects_aligned"].get<int>(), first.objects_aligned);
+  int summary_objects = 0;
+  for (const Json& scan : summary["scans"]) {
+    EXPECT_EQ(scan["status"], "kept");
+    summary_objects += scan["objects"].get<int>();
+  }
+  EXPECT_EQ(summary_objects, first.objects_aligned);
+
+  AlignJobOptions other = job;
+  other.aligner.refine_pose = false;
+  const AlignJobReport redone = RunAlignJob(other);
+  EXPECT_EQ(redone.resumed_scans, 0);
+  EXPECT_EQ(redone.aligned_scans, 2);
+  const std::string scan_id = Basename(job.scans[0]);
+  const std::string json_path = out.File("scans/" + scan_id + "/alignment.json");
+  Json alignment = ReadJsonFile(json_path);
+  EXPECT_EQ(alignment["settings"]["refine"], false);
+  EXPECT_EQ(alignment["settings"]["candidate_models"], "whole library");
+  EXPECT_EQ(RunAlignJob(other).resumed_scans, 2);
+
+  alignment.erase("settings");
+  WriteJsonFile(json_path, alignment);
+  EXPECT_EQ(RunAlignJob(other).resumed_scans, 1);
+  EXPECT_TRUE(ReadJsonFile(json_path).contains("settings"));
+}
+
+// The library embedding caches are keyed on the mesh content: with every model's mesh file
+// replaced by another model's of its synset (ids that now name other meshes), a run with the old
+// cache writes the CSV of a fresh run without it.
+TEST_F(PipelineTest, EmbeddingCachesFollowTheMeshContentNotTheModelId) {
+  ScopedTempDir library, out;
+  std::filesystem::copy(dir_->File("world/shapenet"), library.path(),
+                        std::filesystem::copy_options::recursive);
+  AlignJobOptions job = Job(out.File("before"));
+  job.scans = {job.scans[0]};
+  job.library = library.path();
+  job.outputs.write_render = false;
+  job.aligner.cache_dir = out.File("cache");
+  ASSERT_TRUE(RunAlignJob(job).failures.empty());
+  ASSERT_TRUE(FileExists(out.File("cache/retrieval_embeddings.bin")));
+
+  // Rotate the mesh files within each synset.
+  const CadPool pool(library.path());
+  std::map<std::string, std::vector<std::string>> files_of_synset;
+  for (const std::string& key : pool.KeysOfSynsets({"*"})) {
+    files_of_synset[pool.Entry(key).synset].push_back(pool.Entry(key).obj_path);
+  }
+  int rotated = 0;
+  for (const auto& [synset, files] : files_of_synset) {
+    if (files.size() < 2) continue;
+    const std::string first = ReadFileToString(files[0]);
+    for (size_t i = 0; i + 1 < files.size(); ++i) {
+      WriteTestFile(files[i], ReadFileToString(files[i + 1]));
+    }
+    WriteTestFile(files.back(), first);
+    rotated += static_cast<int>(files.size());
+  }
+  ASSERT_GT(rotated, 0);
+
+  job.out_dir = out.File("cached");
+  ASSERT_TRUE(RunAlignJob(job).failures.empty());
+  AlignJobOptions fresh = job;
+  fresh.out_dir = out.File("fresh");
+  fresh.aligner.cache_dir = "";
+  ASSERT_TRUE(RunAlignJob(fresh).failures.empty());
+  const std::string csv = "predictions/" + Basename(job.scans[0]) + ".csv";
+  EXPECT_EQ(ReadFileToString(out.File("cached/" + csv)), ReadFileToString(out.File("fresh/" + csv)));
+  // The cache now holds the embeddings of the new contents under the same ids.
+  const EmbeddingCache cache = EmbeddingCache::Load(out.File("cache/retrieval_embeddings.bin"));
+  const std::string key = pool.KeysOfSynsets({"*"}).front();
+  EXPECT_TRUE(cache.Contains(key + "@" + Sha256OfFile(pool.Entry(key).obj_path)));
+}
+
+// --cad-appearances takes the annotations the counts derive from, as `caoa eval` does; a scan
+// it lacks is aligned against the whole library, with a warning in the summary.
+TEST_F(PipelineTest, CadAppearancesFromAnnotationsAndScansTheyLack) {
+  const CadAppearances counts =
+      ReadCadAppearances(dir_->File("world/scan2cad/cad_appearances.json"));
+  ASSERT_EQ(counts.size(), 2u);
+  EXPECT_EQ(ReadCandidateAppearances(dir_->File("world/scan2cad/cad_appearances.json")), counts);
+  EXPECT_EQ(ReadCandidateAppearances(dir_->File("world/scan2cad/full_annotations.json")), counts);
+  EXPECT_EQ(ReadCandidateAppearances(dir_->File("world/s2c_completion/per_scene")), counts);
+
+  ScopedTempDir out;
+  CadAppearances first_only;
+  first_only[counts.begin()->first] = counts.begin()->second;
+  WriteCadAppearances(out.File("first_only.json"), first_only);
+  WriteTestFile(out.File("empty.json"), "{}");
+  for (const std::string name : {"first_only.json", "empty.json"}) {
+    AlignJobOptions job = Job(out.File("align_" + name));
+    job.cad_appearances = out.File(name);
+    job.outputs.write_render = false;
+    job.aligner.fit_candidates = 1;
+    job.aligner.refine_pose = false;
+    const AlignJobReport report = RunAlignJob(job);
+    ASSERT_TRUE(report.failures.empty()) << report.Summary();
+    const Json summary = ReadJsonFile(JoinPaths(job.out_dir, "summary.json"));
+    for (const Json& scan : summary["scans"]) {
+      const bool listed = first_only.count(scan["scan_id"]) > 0 && name == "first_only.json";
+      EXPECT_EQ(scan.contains("warning"), !listed) << name << ": " << scan.dump();
+      if (!listed) {
+        EXPECT_NE(scan["warning"].get<std::string>().find("whole library"), std::string::npos);
+      }
+    }
+  }
+}
+
+// A scan given as its _vh_clean_2.ply inside a ScanNet folder is read with the segs and the
+// aggregation beside it, as the folder is; a PLY under another name is a mesh alone.
+TEST_F(PipelineTest, APlyPathReadsTheScanNetFilesBesideIt) {
+  const std::string folder = ListScanFolders(dir_->File("world/scans"))[0];
+  const std::string id = Basename(folder);
+  const ScanNetScene from_folder = ReadScanInput(folder);
+  const ScanNetScene from_ply = ReadScanInput(JoinPaths(folder, id + "_vh_clean_2.ply"));
+  EXPECT_EQ(from_ply.scene_id, id);
+  ASSERT_FALSE(from_folder.instances.instances.empty());
+  EXPECT_EQ(from_ply.segmentation.seg_indices, from_folder.segmentation.seg_indices);
+  EXPECT_EQ(from_ply.instances.vertex_instance, from_folder.instances.vertex_instance);
+  ScopedTempDir dir;
+  std::filesystem::copy_file(JoinPaths(folder, id + "_vh_clean_2.ply"), dir.File("room.ply"));
+  const ScanNetScene bare = ReadScanInput(dir.File("room.ply"));
+  EXPECT_EQ(bare.scene_id, "room");
+  EXPECT_TRUE(bare.segmentation.seg_indices.empty());
+  EXPECT_TRUE(bare.instances.instances.empty());
+}
+
+std::string ShippedSegmenter() {
+  return std::string(CAOA_SOURCE_DIR) + "/models/segmenter/segmenter.json";
+}
+
+// `caoa segment` goes on past a bad scan and reports it; --resume keeps the scans an earlier run
+// wrote with the same model (their counts too) and segments the others; with another model file
+// every scan is segmented again.
+TEST_F(PipelineTest, SegmentJobGoesOnPastABadScanAndResumes) {
+  ScopedTempDir dir;
+  const std::vector<std::string> scans = ListScanFolders(dir_->File("world/scans"));
+  CreateDirectories(dir.File("scene0999_00"));
+  WriteTestFile(dir.File("scene0999_00/scene0999_00_vh_clean_2.ply"), "ply\nbroken\n");
+  SegmentJobOptions job;
+  job.scans = {scans[0], dir.File("scene0999_00"), scans[1]};
+  job.segmenter = ShippedSegmenter();
+  job.out_dir = dir.File("out");
+  const SegmentJobReport first = RunSegmentJob(job);
+  ASSERT_EQ(first.failures.size(), 1u) << first.Summary();
+  EXPECT_EQ(first.failures[0].first, "scene0999_00");
+  EXPECT_NE(first.failures[0].second.find("scene0999_00_vh_clean_2.ply"), std::string::npos);
+  EXPECT_EQ(first.written_scans, 2);
+  int listed = 0;
+  for (const std::string& scan : scans) {
+    const ScanNetScene scene = ReadScanInput(scan);
+    listed += static_cast<int>(
+        ReadInstancePredictions(dir.File("out/" + scene.scene_id + ".txt"), scene.mesh.NumVertices())
+            .size());
+  }
+  EXPECT_EQ(listed, first.instances);
+  EXPECT_GT(listed, 0);
+
+  job.resume = true;
+  const SegmentJobReport resumed = RunSegmentJob(job);
+  EXPECT_EQ(resumed.resumed_scans, 2);
+  EXPECT_EQ(resumed.failures.size(), 1u);
+  EXPECT_EQ(resumed.instances, first.instances);
+
+  WriteTestFile(dir.File("same_forest_other_file.json"),
+                ReadFileToString(ShippedSegmenter()) + "\n");
+  job.segmenter = dir.File("same_forest_other_file.json");
+  const SegmentJobReport again = RunSegmentJob(job);
+  EXPECT_EQ(again.resumed_scans, 0);
+  EXPECT_EQ(again.written_scans, 2);
+  EXPECT_EQ(again.instances, first.instances);
 }
 
 TEST_F(PipelineTest, ModelsStayWithinTheScansAppearanceCounts) {
@@ -594,6 +789,79 @@ TEST(ScanObjectsTest, LabelsAndClassIdsMapToCadSynsets) {
   EXPECT_EQ(object.size(), 2u);   // The duplicate index counts once.
   EXPECT_EQ(context.size(), 1u);  // 0.5 m is inside the grown box, 3 m is not.
   EXPECT_THROW(ExtractObjectAndContext(scan, {7}, 1.0f, &object, &context), Error);
+}
+
+// The real scene0000_00 given as its PLY is read with its segs and aggregation (the segmenter then
+// sees the over-segmentation, as from the folder); a copy without the aggregation is a ScanNet
+// test scan, read with its segs and segmented the same way.
+TEST(RealScanTest, PlyPathAndATestScanWithoutAggregation) {
+  CAOA_REQUIRE_REAL_DATA();
+  Progress::SetEnabled(false);
+  const std::string real = RealDataDir() + "/scannet/scene0000_00";
+  const ScanNetScene from_ply = ReadScanInput(real + "/scene0000_00_vh_clean_2.ply");
+  EXPECT_EQ(from_ply.scene_id, "scene0000_00");
+  EXPECT_EQ(from_ply.aggregation.seg_groups.size(), 55u);
+  EXPECT_NE(OverSegmentationOf(from_ply), nullptr);
+
+  ScopedTempDir dir;
+  CreateDirectories(dir.File("test_scans/scene0000_00"));
+  for (const std::string name :
+       {"scene0000_00_vh_clean_2.ply", "scene0000_00_vh_clean_2.0.010000.segs.json"}) {
+    std::filesystem::copy_file(real + "/" + name, dir.File("test_scans/scene0000_00/" + name));
+  }
+  const ScanNetScene test_scan = ReadScanInput(dir.File("test_scans/scene0000_00"));
+  EXPECT_TRUE(test_scan.instances.instances.empty());
+  ASSERT_NE(OverSegmentationOf(test_scan), nullptr);
+
+  SegmentJobOptions job;
+  job.segmenter = ShippedSegmenter();
+  job.scans = {real + "/scene0000_00_vh_clean_2.ply"};
+  job.out_dir = dir.File("from_ply");
+  const SegmentJobReport from_ply_report = RunSegmentJob(job);
+  job.scans = {dir.File("test_scans/scene0000_00")};
+  job.out_dir = dir.File("test_scan");
+  const SegmentJobReport test_scan_report = RunSegmentJob(job);
+  job.scans = {real};
+  job.out_dir = dir.File("folder");
+  const SegmentJobReport folder_report = RunSegmentJob(job);
+  ASSERT_TRUE(test_scan_report.failures.empty()) << test_scan_report.Summary();
+  ASSERT_TRUE(from_ply_report.failures.empty()) << from_ply_report.Summary();
+  EXPECT_GT(folder_report.instances, 0);
+  EXPECT_EQ(from_ply_report.instances, folder_report.instances);
+  EXPECT_EQ(test_scan_report.instances, folder_report.instances);
+}
+
+// The size rule: a ShapeNet-normalised model (box diagonal 1) posed at its category's sizes is
+// plausible, the segmenter failures of the real scan (a table 8.7 times its model, a trash bin
+// 5.7 times, a chair 3.2 m tall) are not; on the real S2C-Completion annotation almost every model
+// is plausible.
+TEST(ObjectSizeTest, ImplausibleSizesForTheCategoryAreNamed) {
+  const Vector3f unit_box = Vector3f(0.8f, 0.45f, 0.4f).normalized() * 0.5f;
+  EXPECT_NEAR(PosedDiagonal(unit_box, Eigen::Vector3d::Ones()), 1.0, 1e-6);
+  EXPECT_EQ(ImplausibleSizeReason("04379243", unit_box, Eigen::Vector3d::Constant(1.6)), "");
+  EXPECT_EQ(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d::Constant(1.1)), "");
+  EXPECT_EQ(ImplausibleSizeReason("02747177", unit_box, Eigen::Vector3d::Constant(0.6)), "");
+  const std::string table = ImplausibleSizeReason("04379243", unit_box, Eigen::Vector3d::Constant(8.7));
+  EXPECT_NE(table.find("implausible size for a table"), std::string::npos) << table;
+  EXPECT_NE(table.find("8.70 m"), std::string::npos) << table;
+  EXPECT_NE(ImplausibleSizeReason("02747177", unit_box, Eigen::Vector3d::Constant(5.7)), "");
+  EXPECT_NE(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d(1.0, 7.0, 1.0)), "");  // 3.2 m tall.
+  EXPECT_NE(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d::Constant(0.2)), "");
+  // Unknown synsets are "other"; the scale's sign (a mirrored pose) does not matter.
+  EXPECT_EQ(ImplausibleSizeReason("03636649", unit_box, Eigen::Vector3d(-1.0, 1.0, 1.0)), "");
+
+  CAOA_REQUIRE_REAL_DATA();
+  int models = 0, implausible = 0;
+  for (const ScanAnnotation& scan : ReadS2cFolder(RealDataDir() + "/s2c_completion/per_scene")) {
+    for (const AlignedModel& model : scan.aligned_models) {
+      ++models;
+      implausible += !ImplausibleSizeReason(model.catid_cad, model.bbox.cast<float>(),
+                                            model.world_from_cad.scale)
+                          .empty();
+    }
+  }
+  EXPECT_GT(models, 14000);
+  EXPECT_LT(implausible, models / 200) << implausible << " of " << models;
 }
 
 }  // namespace
