@@ -1,5 +1,7 @@
 #include "caoa/pipeline/outputs.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "caoa/io/categories.h"
@@ -7,6 +9,8 @@
 #include "caoa/io/ply.h"
 #include "caoa/io/prediction_csv.h"
 #include "caoa/render/color.h"
+#include "caoa/render/draw.h"
+#include "caoa/render/font.h"
 #include "caoa/render/montage.h"
 #include "caoa/render/raster.h"
 #include "caoa/util/check.h"
@@ -56,7 +60,7 @@ std::string SceneAlignmentJson(const SceneAlignment& alignment, const std::strin
     skipped.push_back({{"instance_id", s.instance_id}, {"label", s.label}, {"reason", s.reason}});
   }
   const StageSeconds& t = alignment.seconds;
-  const Json document = {{"scan_id", alignment.scan_id},
+  Json document = {{"scan_id", alignment.scan_id},
                          {"method", method},
                          {"objects", objects},
                          {"skipped", skipped},
@@ -98,6 +102,125 @@ TriangleMesh MergeAlignedModels(const SceneAlignment& alignment, CadPool& librar
   return merged;
 }
 
+namespace {
+
+constexpr float kViewAzimuthDeg = 30.0f, kViewElevationDeg = 65.0f;
+
+// Renders `scenes` from one view that fills the panel with `focus` (the scan's points). AutoFrame
+// fits the corners of the scan's box, whose projection is much larger than the room's (a room
+// then filled 300 of 650 pixels): the view is rendered up to three times larger and cropped
+// around the projection of the points.
+std::vector<Image> RenderFilled(const std::vector<const RenderScene*>& scenes, const Points& focus,
+                                int width, int height, float elevation_deg = kViewElevationDeg) {
+  const Aabb bounds = Aabb::FromPoints(focus);
+  const Camera camera = AutoFrame(bounds, kViewAzimuthDeg, elevation_deg, width, height);
+  float min_x = width, min_y = height, max_x = 0.0f, max_y = 0.0f;
+  const size_t stride = std::max<size_t>(1, focus.size() / 200000);
+  for (size_t i = 0; i < focus.size(); i += stride) {
+    Eigen::Vector2f pixel;
+    if (!camera.Project(focus[i], &pixel)) continue;
+    min_x = std::min(min_x, pixel.x());
+    max_x = std::max(max_x, pixel.x());
+    min_y = std::min(min_y, pixel.y());
+    max_y = std::max(max_y, pixel.y());
+  }
+  float zoom = 1.0f;
+  if (max_x > min_x && max_y > min_y) {
+    constexpr float kMargin = 1.04f;
+    zoom = std::clamp(std::min(width / (max_x - min_x), height / (max_y - min_y)) / kMargin, 1.0f,
+                      3.0f);
+  }
+  const int big_width = static_cast<int>(std::lround(width * zoom));
+  const int big_height = static_cast<int>(std::lround(height * zoom));
+  const Camera big = AutoFrame(bounds, kViewAzimuthDeg, elevation_deg, big_width, big_height);
+  const float center_x = 0.5f * (min_x + max_x) * big_width / width;
+  const float center_y = 0.5f * (min_y + max_y) * big_height / height;
+  const int x0 = std::clamp(static_cast<int>(std::lround(center_x - 0.5f * width)), 0,
+                            big_width - width);
+  const int y0 = std::clamp(static_cast<int>(std::lround(center_y - 0.5f * height)), 0,
+                            big_height - height);
+  std::vector<Image> images;
+  for (const RenderScene* scene : scenes) {
+    images.push_back(scene->Render(big).Cropped(x0, y0, width, height));
+  }
+  return images;
+}
+
+// The CSV row of object i is row i (WriteSceneAlignment writes them in this order).
+std::string ObjectTag(size_t row) { return StrCat("#", row); }
+
+// One square picture per object: the posed model in the object's colour and the scan points
+// inside its posed CAD box (grey), filling the picture.
+Image ObjectThumbnail(const ObjectAlignment& object, size_t row, const TriangleMesh& scan_mesh,
+                      CadPool& library, int size) {
+  TriangleMesh mesh;
+  const CadModel* model = library.Model(object.catid_cad + "_" + object.id_cad);
+  if (model == nullptr || !PosedModelMesh(object, library, &mesh)) {
+    Image missing(size, size, colors::kLightGray);
+    DrawTextAnchored(&missing, "unreadable", size / 2, size / 2, colors::kBlack, 1,
+                     TextAlign::kCenter);
+    return missing;
+  }
+  const Eigen::Matrix4d cad_from_scan = object.scan_from_cad.Matrix().inverse();
+  const Eigen::Vector3d half = 1.15 * model->bbox_half_extent.cast<double>();
+  const Eigen::Vector3d center = model->bbox_center.cast<double>();
+  Points inside;
+  for (const Vector3f& p : scan_mesh.vertices) {
+    const Eigen::Vector3d q = (cad_from_scan * p.cast<double>().homogeneous()).head<3>();
+    if (((q - center).cwiseAbs() - half).maxCoeff() <= 0.0) inside.push_back(p);
+  }
+  RenderScene scene;
+  scene.AddMesh(mesh, ObjectColor(row));
+  if (!inside.empty()) scene.AddPoints(inside, colors::kGray, 0.7f);
+  Points focus = mesh.vertices;
+  focus.insert(focus.end(), inside.begin(), inside.end());
+  return RenderFilled({&scene}, focus, size, size, 35.0f)[0];
+}
+
+// The legend: for each object its colour, CSV row, instance id, category and model.
+Image Legend(const SceneAlignment& alignment, int width) {
+  constexpr int kScale = 2, kPadding = 10, kSwatch = 14;
+  const int line = LineHeight(kScale) + 6;
+  const int column_width = kSwatch + 8 + TextWidth(std::string(36, 'x'), kScale) + kPadding;
+  const int columns = std::max(1, (width - kPadding) / column_width);
+  const int count = static_cast<int>(alignment.objects.size());
+  const int rows = std::max(1, (count + columns - 1) / columns);
+  Image legend(width, LineHeight(kScale) + 2 * kPadding + rows * line, colors::kWhite);
+  DrawText(&legend, "legend: colour, CSV row (predictions/<scan>.csv), instance id, category, model",
+           kPadding, kPadding / 2, colors::kBlack, kScale);
+  for (int i = 0; i < count; ++i) {
+    const ObjectAlignment& object = alignment.objects[i];
+    const int x = kPadding + (i / rows) * column_width;
+    const int y = LineHeight(kScale) + kPadding + (i % rows) * line;
+    FillRect(&legend, x, y, kSwatch, kSwatch, ObjectColor(i));
+    const std::string text =
+        StrCat(ObjectTag(i), " inst ", object.instance_id, " ",
+               BenchmarkClassName(BenchmarkClassOfSynset(object.catid_cad)), " ",
+               object.catid_cad, "_", object.id_cad.substr(0, 6), object.fallback ? " (fb)" : "");
+    DrawText(&legend, FitText(text, column_width - kSwatch - 8 - kPadding, kScale),
+             x + kSwatch + 8, y, colors::kBlack, kScale);
+  }
+  return legend;
+}
+
+// Images one below the other, left-aligned on a white background as wide as the widest.
+Image Stacked(const std::vector<Image>& images) {
+  int width = 0, height = 0;
+  for (const Image& image : images) {
+    width = std::max(width, image.width());
+    height += image.height();
+  }
+  Image stacked(width, height, colors::kWhite);
+  int y = 0;
+  for (const Image& image : images) {
+    stacked.Paste(image, 0, y);
+    y += image.height();
+  }
+  return stacked;
+}
+
+}  // namespace
+
 Image RenderSceneAlignment(const SceneAlignment& alignment, const TriangleMesh& scan_mesh,
                            CadPool& library, int panel_width) {
   CAOA_CHECK(!scan_mesh.vertices.empty()) << "cannot render an empty scan";
@@ -118,13 +241,27 @@ Image RenderSceneAlignment(const SceneAlignment& alignment, const TriangleMesh& 
     TriangleMesh mesh;
     if (PosedModelMesh(object, library, &mesh)) cad_scene.AddMesh(mesh, ObjectColor(i));
   }
-  const Aabb bounds = Aabb::FromPoints(scan_mesh.vertices);
-  const Camera camera = AutoFrame(bounds, 30.0f, 65.0f, panel_width, panel_width * 3 / 4);
   MontageOptions montage;
   montage.title = StrCat(alignment.scan_id, ": ", alignment.objects.size(), " aligned objects");
-  return Compose(
-      {scan_scene.Render(camera), completion_scene.Render(camera), cad_scene.Render(camera)},
-      {"scan", "completions (CAPCM)", "aligned CAD models"}, montage);
+  const Image panels =
+      Compose(RenderFilled({&scan_scene, &completion_scene, &cad_scene}, scan_mesh.vertices,
+                           panel_width, panel_width * 3 / 4),
+              {"scan", "completions (CAPCM)", "aligned CAD models"}, montage);
+  if (alignment.objects.empty()) return panels;
+  // The strip of per-object pictures, in CSV row order, as many per row as fit.
+  constexpr int kThumbnail = 150, kPadding = 10;
+  std::vector<Image> thumbnails;
+  std::vector<std::string> captions;
+  for (size_t i = 0; i < alignment.objects.size(); ++i) {
+    thumbnails.push_back(ObjectThumbnail(alignment.objects[i], i, scan_mesh, library, kThumbnail));
+    captions.push_back(StrCat(ObjectTag(i), " ",
+                              BenchmarkClassName(BenchmarkClassOfSynset(alignment.objects[i].catid_cad))));
+  }
+  MontageOptions strip;
+  strip.columns = std::max(1, (panels.width() - kPadding) / (kThumbnail + kPadding));
+  strip.padding = kPadding;
+  strip.caption_scale = 2;
+  return Stacked({panels, Compose(thumbnails, captions, strip), Legend(alignment, panels.width())});
 }
 
 SceneOutputPaths WriteSceneAlignment(const std::string& out_dir, const SceneAlignment& alignment,

@@ -110,6 +110,37 @@ TEST_F(PipelineTest, AlignsTinyScenesWritesEveryOutputAndScoresThem) {
     }
     const Image render = ReadPng(JoinPaths(scan_dir, "render.png"));
     EXPECT_GT(render.width(), 1000);
+    // The room fills its panel, in width or height: the first panel, 640 x 480 at (10, 70) below
+    // the title (27 + 10 px) and the caption (18 + 5 px), see Compose.
+    int min_x = 640, max_x = -1, min_y = 480, max_y = -1;
+    for (int y = 0; y < 480; ++y) {
+      for (int x = 0; x < 640; ++x) {
+        if (render.At(10 + x, 70 + y) == colors::kWhite) continue;
+        min_x = std::min(min_x, x), max_x = std::max(max_x, x);
+        min_y = std::min(min_y, y), max_y = std::max(max_y, y);
+      }
+    }
+    EXPECT_TRUE(max_x - min_x > 0.85 * 640 || max_y - min_y > 0.85 * 480)
+        << "room spans " << min_x << ".." << max_x << " x " << min_y << ".." << max_y;
+    // Below the panels the per-object strip (150 px pictures), then the legend with a 14 x 14
+    // swatch of each object's colour at its left edge.
+    const int below_panels = 70 + 480 + 10;
+    ASSERT_GT(render.height(), below_panels + 150);
+    if (!alignment["objects"].empty()) {
+      const auto swatch_at = [&](int x0, int y0) {
+        for (int y = y0; y < y0 + 14; ++y) {
+          for (int x = x0; x < x0 + 14; ++x) {
+            if (render.At(x, y) != PaletteColor(0)) return false;
+          }
+        }
+        return true;
+      };
+      bool swatch = false;
+      for (int y = below_panels; y + 14 <= render.height() && !swatch; ++y) {
+        for (int x = 0; x < 30 && !swatch; ++x) swatch = swatch_at(x, y);
+      }
+      EXPECT_TRUE(swatch) << "no legend swatch of object #0";
+    }
     EXPECT_GT(ReadPlyMesh(JoinPaths(scan_dir, "aligned_cad.ply")).NumFaces(), 0u);
   }
   EXPECT_EQ(total_rows, report.objects_aligned);
