@@ -149,8 +149,8 @@ int RunAlign(int argc, char** argv) {
                "object for the scan's model slots that the other objects leave unclaimed");
   bool no_size_check = false;
   app.add_flag("--no-size-check", no_size_check,
-               "keep poses that give a model a size implausible for its category (real Scan2CAD "
-               "size range, times 2)");
+               "keep poses that give a model a size implausible for its category (box diagonal "
+               "outside half the 1st to 1.5x the 99th percentile of the real Scan2CAD sizes)");
   app.add_option("--context-radius", job.aligner.context_radius_m, "R_ctxt in metres");
   app.add_option("--min-points", job.aligner.min_object_points, "skip smaller masks");
   app.add_option("--threads", job.aligner.num_threads, "LibTorch threads (0 = all cores)");

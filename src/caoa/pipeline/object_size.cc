@@ -41,16 +41,18 @@ Percentiles RealDiagonalPercentiles(BenchmarkClass benchmark_class) {
   return {0.36, 3.11};
 }
 
-// Generous on purpose: a real object beyond the range is rarer than 1 in 1,000 (the largest real
-// chair has a 2.08 m diagonal, the limit is 3.1 m), while the failures it catches are off by
-// factors of 3 to 9.
-constexpr double kTolerance = 2.0;
+// Generous on purpose: 6 of the 14,218 real models fall outside (the largest real chair has a
+// 2.08 m diagonal, the limit is 2.33 m), while the failures it catches are off by factors of 3
+// to 9 (on the real scene0000_00 the segmenter's merged clusters became a table, a sofa and an
+// "other" object 6 to 8.4 times their models' size, 6 to 8.4 m across).
+constexpr double kLowerTolerance = 2.0;  // Below half the 1st percentile.
+constexpr double kUpperTolerance = 1.5;  // Above 1.5 times the 99th percentile.
 
 }  // namespace
 
 DiagonalRange PlausibleDiagonal(const std::string& synset) {
   const Percentiles real = RealDiagonalPercentiles(BenchmarkClassOfSynset(synset));
-  return {real.p1_m / kTolerance, real.p99_m * kTolerance};
+  return {real.p1_m / kLowerTolerance, real.p99_m * kUpperTolerance};
 }
 
 double PosedDiagonal(const Vector3f& bbox_half_extent, const Eigen::Vector3d& scale) {

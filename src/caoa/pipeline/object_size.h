@@ -17,7 +17,7 @@ struct DiagonalRange {
 };
 
 // The range for the benchmark class of `synset` (unknown synsets: the class "other"): half the 1st
-// and twice the 99th percentile of the diagonals of that class in the real Scan2CAD annotation.
+// to 1.5 times the 99th percentile of the diagonals of that class in the real Scan2CAD annotation.
 DiagonalRange PlausibleDiagonal(const std::string& synset);
 
 // The diagonal of a model's box (half extents in its CAD frame) scaled by `scale` (per axis).

@@ -864,7 +864,7 @@ TEST(RealScanTest, PlyPathAndATestScanWithoutAggregation) {
 
 // The size rule: a ShapeNet-normalised model (box diagonal 1) posed at its category's sizes is
 // plausible, the segmenter failures of the real scan (a table 8.7 times its model, a trash bin
-// 5.7 times, a chair 3.2 m tall) are not; on the real S2C-Completion annotation almost every model
+// 5.7 times, a chair 2.3 m tall) are not; on the real S2C-Completion annotation almost every model
 // is plausible.
 TEST(ObjectSizeTest, ImplausibleSizesForTheCategoryAreNamed) {
   const Vector3f unit_box = Vector3f(0.8f, 0.45f, 0.4f).normalized() * 0.5f;
@@ -874,9 +874,9 @@ TEST(ObjectSizeTest, ImplausibleSizesForTheCategoryAreNamed) {
   EXPECT_EQ(ImplausibleSizeReason("02747177", unit_box, Eigen::Vector3d::Constant(0.6)), "");
   const std::string table = ImplausibleSizeReason("04379243", unit_box, Eigen::Vector3d::Constant(8.7));
   EXPECT_NE(table.find("implausible size for a table"), std::string::npos) << table;
-  EXPECT_NE(table.find("8.70 m"), std::string::npos) << table;
+  EXPECT_NE(table.find("8.70 m, outside [0.31, 5.73] m"), std::string::npos) << table;
   EXPECT_NE(ImplausibleSizeReason("02747177", unit_box, Eigen::Vector3d::Constant(5.7)), "");
-  EXPECT_NE(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d(1.0, 7.0, 1.0)), "");  // 3.2 m tall.
+  EXPECT_NE(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d(1.0, 5.0, 1.0)), "");  // 2.3 m tall.
   EXPECT_NE(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d::Constant(0.2)), "");
   // Unknown synsets are "other"; the scale's sign (a mirrored pose) does not matter.
   EXPECT_EQ(ImplausibleSizeReason("03636649", unit_box, Eigen::Vector3d(-1.0, 1.0, 1.0)), "");
@@ -892,7 +892,7 @@ TEST(ObjectSizeTest, ImplausibleSizesForTheCategoryAreNamed) {
     }
   }
   EXPECT_GT(models, 14000);
-  EXPECT_LT(implausible, models / 200) << implausible << " of " << models;
+  EXPECT_LT(implausible, models / 1000) << implausible << " of " << models;  // 6 of 14,218.
 }
 
 }  // namespace
