@@ -233,5 +233,25 @@ TEST(Caoa, AlignRefusesBadInputsWithTheirNames) {
   EXPECT_NE(bad_limit.output.find("--max-scan-vertices"), std::string::npos) << bad_limit.output;
 }
 
+// The help of align and segment shows every option's default, flags none.
+TEST(Caoa, AlignAndSegmentHelpShowEveryDefault) {
+  const RunResult align = RunCaoa("align --help");
+  EXPECT_EQ(align.exit_code, 0) << align.output;
+  for (const char* shown : {"--min-confidence FLOAT=0", "--fit-candidates INT=3",
+                            "--context-radius FLOAT=1", "--min-points INT=30", "--masks TEXT=gt",
+                            "--method TEXT=caoa", "--runner-up-ratio FLOAT=0.3",
+                            "--max-scan-vertices UINT=3000000", "--shard TEXT=0/1"}) {
+    EXPECT_NE(align.output.find(shown), std::string::npos) << shown << "\n" << align.output;
+  }
+  const RunResult segment = RunCaoa("segment --help");
+  EXPECT_EQ(segment.exit_code, 0) << segment.output;
+  EXPECT_NE(segment.output.find("--shard TEXT=0/1"), std::string::npos) << segment.output;
+  for (const RunResult* help : {&align, &segment}) {
+    EXPECT_EQ(help->output.find("{false}"), std::string::npos) << help->output;
+    EXPECT_EQ(help->output.find("=false"), std::string::npos) << help->output;
+    EXPECT_NE(help->output.find("--resume "), std::string::npos) << help->output;
+  }
+}
+
 }  // namespace
 }  // namespace caoa
