@@ -862,6 +862,16 @@ TEST(RealScanTest, PlyPathAndATestScanWithoutAggregation) {
   EXPECT_EQ(test_scan_report.instances, folder_report.instances);
 }
 
+// --cad-appearances from the real S2C-Completion folder derives the real cad_appearances.json
+// (each scan's entry equals the CAD counts of its per-scene file: ../shared/data/real/README.md).
+TEST(RealScanTest, CadAppearancesDerivedFromTheRealS2cFolderEqualTheRealFile) {
+  CAOA_REQUIRE_REAL_DATA();
+  const CadAppearances file =
+      ReadCandidateAppearances(RealDataDir() + "/scan2cad/cad_appearances.json");
+  EXPECT_EQ(file.size(), 1505u);
+  EXPECT_EQ(ReadCandidateAppearances(RealDataDir() + "/s2c_completion/per_scene"), file);
+}
+
 // The size rule: a ShapeNet-normalised model (box diagonal 1) posed at its category's sizes is
 // plausible, the segmenter failures of the real scan (a table 8.7 times its model, a trash bin
 // 5.7 times, a chair 2.3 m tall) are not; on the real S2C-Completion annotation almost every model
@@ -874,7 +884,7 @@ TEST(ObjectSizeTest, ImplausibleSizesForTheCategoryAreNamed) {
   EXPECT_EQ(ImplausibleSizeReason("02747177", unit_box, Eigen::Vector3d::Constant(0.6)), "");
   const std::string table = ImplausibleSizeReason("04379243", unit_box, Eigen::Vector3d::Constant(8.7));
   EXPECT_NE(table.find("implausible size for a table"), std::string::npos) << table;
-  EXPECT_NE(table.find("8.70 m, outside [0.31, 5.73] m"), std::string::npos) << table;
+  EXPECT_NE(table.find("8.70 m, outside [0.32, 5.73] m"), std::string::npos) << table;
   EXPECT_NE(ImplausibleSizeReason("02747177", unit_box, Eigen::Vector3d::Constant(5.7)), "");
   EXPECT_NE(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d(1.0, 5.0, 1.0)), "");  // 2.3 m tall.
   EXPECT_NE(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d::Constant(0.2)), "");
