@@ -110,8 +110,6 @@ int RunAlign(int argc, char** argv) {
   bool quiet = false;
   CLI::App app("Align CAD models to the objects of scans (CAOA, or the FPFH / SHOT baselines)",
                "caoa align");
-  // Every option's help shows its default value (flags have none).
-  app.option_defaults()->always_capture_default();
   app.add_option("--scans", scan_arguments,
                  "scene folders (ScanNet layout), PLY files, or folders of scene folders");
   app.add_option("--scan-list", scan_list, "file with one scan path per line");

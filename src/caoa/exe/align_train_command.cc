@@ -168,7 +168,6 @@ int RunTrainSem(int argc, char** argv) {
   AddDataOptions(&app, &data, false);
   AddLoopOptions(&app, &options.loop);
   app.add_flag("--four-class", four_class, "none / 2 / 4 / inf classes instead of binary");
-  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   EnsureWritableFolder(options.loop.output_dir);
@@ -204,7 +203,6 @@ int RunTrainOcam(int argc, char** argv) {
   app.add_option("--sem", data.sem_checkpoint, "SEM checkpoint (omit: OCAM without SEM)");
   app.add_flag("--no-chamfer", no_chamfer, "drop the Chamfer term from the loss");
   app.add_option("--grid", options.model.grid_resolution, "occupancy grid resolution");
-  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   EnsureWritableFolder(options.loop.output_dir);
@@ -234,7 +232,6 @@ int RunTrainRetrieval(int argc, char** argv) {
                "caoa train retrieval");
   AddDataOptions(&app, &data, true);
   AddLoopOptions(&app, &options.loop);
-  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   EnsureWritableFolder(options.loop.output_dir);
@@ -277,7 +274,6 @@ int RunEvalPose(int argc, char** argv) {
   AddDataOptions(&app, &data, true);
   app.add_option("--model", checkpoint, "OCAM checkpoint")->required();
   app.add_option("--sem", data.sem_checkpoint, "SEM checkpoint (when OCAM uses SEM)");
-  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   const AlignmentNet net = AlignmentNet::Load(checkpoint);

@@ -57,7 +57,6 @@ int RunTrainCapcm(int argc, char** argv) {
   app.add_option("--object-points", options.network.object_points, "object points of the input");
   app.add_option("--context-points", options.network.context_points,
                  "context points of the input (0 = the normal setting, object points only)");
-  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.network.decoder = ParseCapcmDecoder(decoder);
   options.synthetic_to_scan_axes = !keep_synthetic_axes;
@@ -96,7 +95,6 @@ int RunEvalCompletion(int argc, char** argv) {
   app.add_option("--pictures", options.num_pictures, "completions in the picture");
   app.add_option("--output-json", out_json, "write the metrics as JSON here");
   app.add_option("--threads", threads, "LibTorch threads (0 = all cores)");
-  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   ConfigureTorchThreads(threads);
   const CapcmModel model = CapcmModel::Load(weights);
@@ -129,7 +127,6 @@ int RunCompareCompletion(int argc, char** argv) {
   app.add_option("--title", options.title, "title above the grid (a colour legend)");
   app.add_option("--out", out_png, "PNG to write")->required();
   app.add_option("--threads", threads, "LibTorch threads (0 = all cores)");
-  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   CAOA_CHECK_INPUT(
       labels.empty() || labels.size() == weights.size(), "--label",

@@ -16,6 +16,7 @@
 namespace caoa {
 
 int ParseCommandOptions(CLI::App* app, int argc, char** argv) {
+  ShowDefaults(app);
   try {
     app->parse(argc, argv);
   } catch (const CLI::ParseError& error) {

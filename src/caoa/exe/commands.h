@@ -16,11 +16,12 @@ class App;
 namespace caoa {
 
 // Parses a subcommand's options: -1 when parsed (go on), otherwise the exit code to return
-// (0 after --help, 2 for a usage error; CLI11 has printed the message).
+// (0 after --help, 2 for a usage error; CLI11 has printed the message). Every option's default
+// is shown in --help (ShowDefaults).
 int ParseCommandOptions(CLI::App* app, int argc, char** argv);
 // Shows the current value of every option's variable as its default in --help (CLI11's
-// capture_default_str): call once the options are added, before ParseCommandOptions. Flags, and
-// options whose default is empty (an empty path or list), show none.
+// capture_default_str), as ParseCommandOptions does before parsing. Flags, and options whose
+// default is empty (an empty path or list), show none.
 void ShowDefaults(CLI::App* app);
 
 struct Command {

@@ -46,7 +46,6 @@ int RunDatasetS2c(int argc, char** argv) {
   app.add_flag("--box-only", options.association.box_only,
                "with --associate: score against the posed CAD box, not its surface");
   app.add_option("--scenes", options.only_scenes, "only these scans")->delimiter(',');
-  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   if (!world.empty()) {
     if (options.scans_dir.empty()) options.scans_dir = JoinPaths(world, "scans");
@@ -84,7 +83,6 @@ int RunDatasetView(int argc, char** argv) {
   bool no_context = false, no_target = false;
   app.add_flag("--no-context", no_context, "hide the context points");
   app.add_flag("--no-target", no_target, "hide the target points");
-  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.viewer.show_context = !no_context;
   options.viewer.show_target = !no_target;

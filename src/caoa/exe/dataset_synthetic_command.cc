@@ -150,7 +150,6 @@ int RunDatasetSynthetic(DatasetKind kind, int argc, char** argv) {
   app.add_flag("--resume", options.resume, "keep a complete shard with the same options");
   app.add_option("--max-models", options.max_models, "use only the first N models (0 = all)");
   app.add_option("--views", options.views, "views per model (0 = the generator's default)");
-  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.shard = ParseShard(shard);
   if (options.name.empty()) {

@@ -147,7 +147,6 @@ int RunSegment(int argc, char** argv) {
                "instance-prediction format (<out>/<scan>.txt + <out>/pred_mask/...); continues "
                "past failing scans",
                "caoa segment");
-  app.option_defaults()->always_capture_default();
   app.add_option("--scans", scan_arguments,
                  "scene folders, PLY files, or folders of scene folders")
       ->required();

@@ -112,7 +112,6 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--compare-real", options.compare_real,
                  "folder of real S2C-Completion per-scene JSON files to compare statistics with");
   app.add_option("--pictures", options.pictures, "PNGs of the first N scenes");
-  ShowDefaults(&app);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.world = world_name.empty() ? WorldOptions() : NamedWorld(world_name, out);
   options.world.out_dir = out;
