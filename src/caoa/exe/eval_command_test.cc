@@ -17,23 +17,10 @@
 namespace caoa {
 namespace {
 
-struct CommandRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr.
-};
+using CommandRun = CommandResult;
 
 CommandRun RunCaoa(const std::string& arguments) {
-  const std::string command = std::string(CAOA_BINARY) + " " + arguments + " 2>&1";
-  CommandRun result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    result.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
+  return RunShellCommand(std::string(CAOA_BINARY) + " " + arguments);
 }
 
 bool Contains(const std::string& text, const std::string& part) {

@@ -1,7 +1,10 @@
 #include "caoa/testing/testing.h"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +17,20 @@ std::string RealDataDir() {
   }
   const std::string candidate = std::string(CAOA_SOURCE_DIR) + "/../shared/data/real";
   return std::filesystem::is_directory(candidate + "/scannet") ? candidate : "";
+}
+
+CommandResult RunShellCommand(const std::string& command_line) {
+  CommandResult result;
+  FILE* pipe = popen((command_line + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
+    result.output.append(buffer.data(), n);
+  }
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
 }
 
 ScopedTempDir::ScopedTempDir() {

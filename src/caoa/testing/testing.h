@@ -22,6 +22,14 @@ class ScopedTempDir {
   std::string path_;
 };
 
+// The exit code (-1 when the command did not exit normally) and the output (stdout and stderr
+// together) of a shell command line.
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;
+};
+CommandResult RunShellCommand(const std::string& command_line);
+
 // Writes `contents` to `path` (not atomically: tests also write broken files on purpose).
 void WriteTestFile(const std::string& path, const std::string& contents);
 
