@@ -177,7 +177,15 @@ std::string Table1Csv(const std::vector<BenchmarkRow>& rows) {
   for (BenchmarkClass c : AllBenchmarkClasses()) out += std::string(",") + BenchmarkClassName(c);
   out += ",class_avg,avg,aligned,total\n";
   for (const BenchmarkRow& row : rows) {
-    out += row.label + "," + row.masks + "," + std::to_string(row.scans);
+    // Labels such as "..., no refinement" hold a comma: quoted as RFC 4180 and Python's csv
+    // module read it.
+    const bool quote = row.label.find_first_of(",\"") != std::string::npos;
+    std::string label = row.label;
+    for (size_t at = label.find('"'); at != std::string::npos; at = label.find('"', at + 2)) {
+      label.insert(at, 1, '"');
+    }
+    out += (quote ? "\"" + label + "\"" : label) + "," + row.masks + "," +
+           std::to_string(row.scans);
     for (BenchmarkClass c : AllBenchmarkClasses()) out += "," + Cell(Percent(row.result, c));
     out += "," + Cell(100.0 * row.result.ClassAverage()) + "," +
            Cell(100.0 * row.result.InstanceAverage()) + "," + std::to_string(row.result.Aligned()) +
