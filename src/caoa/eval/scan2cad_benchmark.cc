@@ -11,6 +11,7 @@
 #include "caoa/io/json.h"
 #include "caoa/util/check.h"
 #include "caoa/util/logging.h"
+#include "caoa/util/string.h"
 
 namespace caoa {
 
@@ -96,15 +97,12 @@ Pose9 GroundTruthPoseInScan(const ScanAnnotation& scan, size_t i) {
   }
 }
 
-// Python's str.strip() on ASCII, and a UTF-8 byte-order mark (which the public script's open()
-// keeps in the first field of a file).
+// The id as a user meant it, for the warning about ids with spaces: Trim's six ASCII spaces
+// (Python's strip() also drops \x1c-\x1f) and a UTF-8 byte-order mark (which the public script's
+// open() keeps in the first field of a file).
 std::string StripSpaceAndBom(std::string text) {
   if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);
-  auto space = [](unsigned char c) { return c == ' ' || (c >= '\t' && c <= '\r'); };
-  size_t begin = 0, end = text.size();
-  while (begin < end && space(text[begin])) ++begin;
-  while (end > begin && space(text[end - 1])) --end;
-  return text.substr(begin, end - begin);
+  return Trim(text);
 }
 
 // Warnings about one prediction file, each kind once: its first line and how many rows have it.
