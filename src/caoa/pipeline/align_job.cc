@@ -255,15 +255,9 @@ Json ResultSettings(const AlignJobOptions& options) {
 
 namespace {
 
-// Why a finished scan's alignment.json does not match `settings` ("" when it does): the names
-// of the settings that differ, or that it is unreadable or has none.
-std::string SettingsMismatch(const std::string& json_path, const Json& settings) {
-  Json stored;
-  try {
-    stored = ReadJsonFile(json_path);
-  } catch (const Error& error) {
-    return std::string("unreadable: ") + error.what();
-  }
+// Why a finished scan's alignment.json (`stored`) does not match `settings` ("" when it does):
+// the names of the settings that differ, or that it has none.
+std::string SettingsMismatch(const Json& stored, const Json& settings) {
   if (!stored.is_object() || !stored.contains("settings") || !stored["settings"].is_object()) {
     return "it records no settings";
   }
@@ -337,17 +331,24 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
     Json scan_settings = settings;
     scan_settings["candidate_models"] = CandidatesFingerprint(candidates);
     if (options.resume && FileExists(json_path)) {
-      const std::string mismatch = SettingsMismatch(json_path, scan_settings);
+      Json kept;
+      std::string mismatch;
+      try {
+        kept = ReadJsonFile(json_path);
+        mismatch = SettingsMismatch(kept, scan_settings);
+      } catch (const Error& error) {
+        mismatch = std::string("unreadable: ") + error.what();
+      }
       if (mismatch.empty()) {
-        const Json kept = ReadJsonFile(json_path);
+        const size_t objects = CountOf(kept, "objects"), skipped = CountOf(kept, "skipped");
         ++report.resumed_scans;
         ++report.aligned_scans;
-        report.objects_aligned += static_cast<int>(CountOf(kept, "objects"));
-        report.objects_skipped += static_cast<int>(CountOf(kept, "skipped"));
+        report.objects_aligned += static_cast<int>(objects);
+        report.objects_skipped += static_cast<int>(skipped);
         per_scan.push_back({{"scan_id", scan_id},
                             {"status", "kept"},
-                            {"objects", CountOf(kept, "objects")},
-                            {"skipped", CountOf(kept, "skipped")}});
+                            {"objects", objects},
+                            {"skipped", skipped}});
         progress.Advance(1, scan_id + " kept");
         continue;
       }
