@@ -191,10 +191,7 @@ ScanObjects MasksOf(const ScanNetScene& scene, const std::string& path,
 }
 
 std::string SummaryPath(const AlignJobOptions& options) {
-  const std::string name = options.shard.IsWhole() ? "summary.json"
-                                                   : StrCat("summary.", options.shard.index, "-of-",
-                                                            options.shard.count, ".json");
-  return JoinPaths(options.out_dir, name);
+  return JoinPaths(options.out_dir, options.shard.FileName("summary", "json"));
 }
 
 }  // namespace

@@ -34,11 +34,7 @@ std::string SegmentJobReport::Summary() const {
 namespace {
 
 std::string SegmentSummaryPath(const SegmentJobOptions& options) {
-  const std::string name =
-      options.shard.IsWhole()
-          ? "segment_summary.json"
-          : StrCat("segment_summary.", options.shard.index, "-of-", options.shard.count, ".json");
-  return JoinPaths(options.out_dir, name);
+  return JoinPaths(options.out_dir, options.shard.FileName("segment_summary", "json"));
 }
 
 // Scan id -> instance count of the scans an earlier run of this shard wrote with the model

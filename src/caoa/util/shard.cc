@@ -7,6 +7,11 @@ namespace caoa {
 
 std::string Shard::ToString() const { return StrCat(index, "/", count); }
 
+std::string Shard::FileName(const std::string& stem, const std::string& extension) const {
+  return IsWhole() ? StrCat(stem, ".", extension)
+                   : StrCat(stem, ".", index, "-of-", count, ".", extension);
+}
+
 Shard ParseShard(const std::string& text) {
   const std::vector<std::string> parts = Split(text, '/');
   CAOA_CHECK_INPUT(parts.size() == 2, "--shard", "expected i/N, got '" << text << "'");

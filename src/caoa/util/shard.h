@@ -14,6 +14,9 @@ struct Shard {
   bool Owns(size_t item) const { return static_cast<int>(item % count) == index; }
   bool IsWhole() const { return count == 1; }
   std::string ToString() const;  // "i/N"
+  // A file that each shard writes for itself: "<stem>.<extension>" for the whole job,
+  // "<stem>.<i>-of-<N>.<extension>" for shard i of N.
+  std::string FileName(const std::string& stem, const std::string& extension) const;
 };
 
 // Parses "i/N"; throws InputError naming the option on malformed text or i >= N.

@@ -62,6 +62,8 @@ TEST(Shard, ParsesAndPartitions) {
   EXPECT_THROW(ParseShard("a/3"), InputError);
   EXPECT_THROW(ParseShard("1"), InputError);
   EXPECT_THROW(ParseShard("-1/3"), InputError);
+  EXPECT_EQ(shard.FileName("summary", "json"), "summary.1-of-3.json");
+  EXPECT_EQ(ParseShard("0/1").FileName("summary", "json"), "summary.json");
 }
 
 TEST(Random, SameSeedSameNumbers) {
