@@ -4,6 +4,8 @@
 if(CAOA_BUILD_TESTS)
   caoa_add_library(caoa_testing SOURCES testing/testing.cc DEPS caoa_util GTest::gtest)
   target_compile_definitions(caoa_testing PUBLIC CAOA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The layer rules of docs/architecture.md, checked on the include lines of the tree.
+  caoa_add_test(caoa_layering_test SOURCES testing/layering_test.cc DEPS caoa_util)
 endif()
 
 foreach(module util geometry io eval render sim nn dataset capcm align baseline segment pipeline exe)

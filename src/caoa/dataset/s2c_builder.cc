@@ -5,7 +5,6 @@
 #include <sstream>
 
 #include "caoa/dataset/storage.h"
-#include "caoa/eval/annotation_statistics.h"
 #include "caoa/geometry/sampling.h"
 #include "caoa/io/json.h"
 #include "caoa/sim/cad_library.h"
@@ -14,6 +13,7 @@
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
 #include "caoa/util/random.h"
+#include "caoa/util/string.h"
 #include "caoa/util/timer.h"
 
 namespace caoa {

@@ -17,13 +17,6 @@ double Median(std::vector<double> values) {
 
 }  // namespace
 
-bool IsFlatScale(const Eigen::Vector3d& scale) {
-  const Eigen::Vector3d magnitude = scale.cwiseAbs();
-  return magnitude.minCoeff() <= kFlatScaleRatio * magnitude.maxCoeff();
-}
-
-bool IsFlatModel(const AlignedModel& model) { return IsFlatScale(model.world_from_cad.scale); }
-
 std::vector<std::string> FlatModelNames(const std::vector<ScanAnnotation>& scans) {
   std::vector<std::string> names;
   for (const ScanAnnotation& scan : scans) {
@@ -34,13 +27,6 @@ std::vector<std::string> FlatModelNames(const std::vector<ScanAnnotation>& scans
     }
   }
   return names;
-}
-
-std::string JoinNamesForLog(const std::vector<std::string>& names, size_t limit) {
-  std::string text;
-  for (size_t i = 0; i < names.size() && i < limit; ++i) text += (i > 0 ? ", " : "") + names[i];
-  if (names.size() > limit) text += " and " + std::to_string(names.size() - limit) + " more";
-  return text;
 }
 
 AnnotationStatistics ComputeAnnotationStatistics(const std::vector<ScanAnnotation>& scans) {

@@ -17,19 +17,10 @@ struct ClassStatistics {
   std::map<Symmetry, int> symmetry_counts;
 };
 
-// Real Scan2CAD / S2C-Completion annotations hold models with one scale component nearly zero
-// (74 models in 58 of the 1,505 real S2C scans, mostly displays whose thickness is scaled by
-// ~1e-12; the next smallest ratio is 0.016). The benchmark scores such a model as it is (no
-// prediction can pass its scale test); a flat CAD is no training target, so the dataset builders
-// skip it. Flat: the smallest |scale| component is below kFlatScaleRatio times the largest (the
-// threshold of Pose9::FromMatrix).
-constexpr double kFlatScaleRatio = 1e-6;
-bool IsFlatScale(const Eigen::Vector3d& scale);
-bool IsFlatModel(const AlignedModel& model);  // Of its world_from_cad scale.
+// Flat models (IsFlatModel, io/scan2cad.h; geometry/pose.h says why real annotations hold them)
+// are scored as they are: no prediction can pass their scale test.
 // "<scan> model <index> (<catid>_<id>)" of every flat model, in annotation order.
 std::vector<std::string> FlatModelNames(const std::vector<ScanAnnotation>& scans);
-// The first `limit` names joined by ", ", then "and N more" when there are more.
-std::string JoinNamesForLog(const std::vector<std::string>& names, size_t limit = 10);
 
 struct AnnotationStatistics {
   int num_scans = 0;

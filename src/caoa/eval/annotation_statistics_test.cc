@@ -16,8 +16,6 @@ TEST(AnnotationStatistics, FlatScalesAreFoundByTheirRatio) {
   EXPECT_TRUE(IsFlatScale(Eigen::Vector3d(1.1, 1.1, 1.6e-11)));
   EXPECT_TRUE(IsFlatScale(Eigen::Vector3d(-2e-13, 0.7, 0.8)));  // A reflection's sign.
   EXPECT_TRUE(IsFlatScale(Eigen::Vector3d(0.5, 0, 0.5)));
-  EXPECT_EQ(JoinNamesForLog({"a", "b", "c"}, 2), "a, b and 1 more");
-  EXPECT_EQ(JoinNamesForLog({"a", "b"}, 2), "a, b");
 }
 
 TEST(AnnotationStatistics, RealFilesCountFlatModelsAsTheyAreAndReportThem) {

@@ -35,19 +35,22 @@ Eigen::Matrix4d Pose9::MatrixCentered(const Eigen::Vector3d& center) const {
   return Matrix() * shift;
 }
 
+bool IsFlatScale(const Eigen::Vector3d& scale) {
+  const Eigen::Vector3d magnitude = scale.cwiseAbs();
+  return magnitude.minCoeff() <= kFlatScaleRatio * magnitude.maxCoeff();
+}
+
 Pose9 Pose9::FromMatrix(const Eigen::Matrix4d& matrix) {
   CAOA_CHECK(matrix.allFinite()) << "non-finite matrix";
   const Eigen::Matrix3d linear = matrix.topLeftCorner<3, 3>();
   Eigen::Vector3d scale = linear.colwise().norm().transpose();
   const double largest = scale.maxCoeff();
-  // Real Scan2CAD annotations hold models with one scale component near 1e-12 (flat displays,
-  // 74 models in 58 of the 1,505 S2C scans). Such a pose is valid (the benchmark scores it); the
-  // direction of its nearly zero column is rebuilt from the other two (the cross product of the
-  // other normalised columns), which equals the normalised column wherever that is well defined.
-  constexpr double kFlat = 1e-6;
+  // A flat pose (IsFlatScale) is valid (the benchmark scores it); the direction of its nearly
+  // zero column is rebuilt from the other two (the cross product of the other normalised
+  // columns), which equals the normalised column wherever that is well defined.
   int flat_axis = -1;
   for (int k = 0; k < 3; ++k) {
-    if (scale[k] > kFlat * largest) continue;
+    if (scale[k] > kFlatScaleRatio * largest) continue;
     CAOA_CHECK(flat_axis < 0 && largest > 0)
         << "degenerate matrix: more than one axis scaled to (nearly) zero, scale "
         << scale.transpose();

@@ -13,6 +13,14 @@
 
 namespace caoa {
 
+// Real Scan2CAD / S2C-Completion annotations hold models with one scale component nearly zero
+// (74 models in 58 of the 1,505 real S2C scans, mostly displays whose thickness is scaled by
+// ~1e-12; the next smallest ratio is 0.016). Flat: the smallest |scale| component is at most
+// kFlatScaleRatio times the largest. Pose9::FromMatrix rebuilds such an axis; the benchmark
+// scores a flat model as it is; the dataset builders skip it (a flat CAD is no training target).
+constexpr double kFlatScaleRatio = 1e-6;
+bool IsFlatScale(const Eigen::Vector3d& scale);
+
 struct Pose9 {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  // Kept normalised.

@@ -8,6 +8,8 @@
 
 namespace caoa {
 
+bool IsFlatModel(const AlignedModel& model) { return IsFlatScale(model.world_from_cad.scale); }
+
 Symmetry ParseSymmetry(const std::string& label) {
   if (label == "__SYM_NONE") return Symmetry::kNone;
   if (label == "__SYM_ROTATE_UP_2") return Symmetry::kRotate2;

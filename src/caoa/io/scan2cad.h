@@ -39,6 +39,9 @@ struct AlignedModel {
   std::string Key() const { return catid_cad + "_" + id_cad; }  // cad_appearances key.
 };
 
+// Of its world_from_cad scale (geometry/pose.h says why real annotations hold flat models).
+bool IsFlatModel(const AlignedModel& model);
+
 struct ScanAnnotation {
   std::string id_scan;
   std::string id_alignment;  // S2C-Completion files carry one; may be empty.

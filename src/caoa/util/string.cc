@@ -74,4 +74,11 @@ std::optional<long long> ParseInt(const std::string& text) {
   return value;
 }
 
+std::string JoinNamesForLog(const std::vector<std::string>& names, size_t limit) {
+  std::string text;
+  for (size_t i = 0; i < names.size() && i < limit; ++i) text += (i > 0 ? ", " : "") + names[i];
+  if (names.size() > limit) text += " and " + std::to_string(names.size() - limit) + " more";
+  return text;
+}
+
 }  // namespace caoa

@@ -14,6 +14,8 @@ std::vector<std::string> SplitWhitespace(const std::string& text);
 bool StartsWith(const std::string& text, const std::string& prefix);
 bool EndsWith(const std::string& text, const std::string& suffix);
 std::string ToLower(std::string text);
+// The first `limit` names joined by ", ", then "and N more" when there are more (log lines).
+std::string JoinNamesForLog(const std::vector<std::string>& names, size_t limit = 10);
 
 // Whole-string parses; std::nullopt on any trailing garbage, overflow or empty input.
 std::optional<double> ParseDouble(const std::string& text);

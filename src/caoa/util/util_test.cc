@@ -46,6 +46,12 @@ TEST(String, StrictParsing) {
   EXPECT_EQ(Split("a,,b", ','), (std::vector<std::string>{"a", "", "b"}));
 }
 
+TEST(String, JoinNamesForLogCutsLongLists) {
+  EXPECT_EQ(JoinNamesForLog({"a", "b", "c"}, 2), "a, b and 1 more");
+  EXPECT_EQ(JoinNamesForLog({"a", "b"}, 2), "a, b");
+  EXPECT_EQ(JoinNamesForLog({}, 2), "");
+}
+
 TEST(Shard, ParsesAndPartitions) {
   const Shard shard = ParseShard("1/3");
   EXPECT_EQ(shard.index, 1);
