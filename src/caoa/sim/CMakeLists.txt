@@ -12,6 +12,10 @@ endif()
 caoa_add_library(caoa_sim
   SOURCES cad_library.cc cad_shapes.cc room.cc world.cc ${CAOA_SIM_SCANNER_SOURCES}
   DEPS caoa_io Open3D::Open3D)
+# The CAD generators by furniture family (cad_shapes_chair.cc, ...) beside cad_shapes.cc.
+file(GLOB CAOA_SIM_CAD_SHAPE_FAMILIES ${CMAKE_CURRENT_SOURCE_DIR}/cad_shapes_*.cc)
+list(FILTER CAOA_SIM_CAD_SHAPE_FAMILIES EXCLUDE REGEX "_test\\.cc$")
+target_sources(caoa_sim PRIVATE ${CAOA_SIM_CAD_SHAPE_FAMILIES})
 caoa_add_test(caoa_sim_test
   SOURCES cad_library_test.cc room_test.cc world_test.cc malformed_cad_library_test.cc
           ${CAOA_SIM_SCANNER_TESTS}
