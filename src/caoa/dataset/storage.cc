@@ -16,6 +16,7 @@
 
 #include "caoa/geometry/sampling.h"
 #include "caoa/io/json.h"
+#include "caoa/util/binary_io.h"
 #include "caoa/util/check.h"
 #include "caoa/util/random.h"
 #include "caoa/util/shuffle.h"
@@ -37,93 +38,6 @@ constexpr size_t kIndexEntryBytes = 16;
 constexpr uint32_t kMaxStringBytes = 1u << 16;
 constexpr uint32_t kAmbiguousFlag = 1u;
 constexpr const char* kManifestFormat = "caoa-completion-dataset";
-
-// FNV-1a over 64-bit words, finalised with MixBits: cheap enough (one multiply per 8 bytes) to
-// verify every record on every read, and every single-word change alters the result.
-uint64_t Checksum(const char* data, size_t size) {
-  constexpr uint64_t kPrime = 0x100000001b3ull;
-  uint64_t hash = 0xcbf29ce484222325ull ^ size;
-  size_t i = 0;
-  for (; i + 8 <= size; i += 8) {
-    uint64_t word;
-    std::memcpy(&word, data + i, 8);
-    hash = (hash ^ word) * kPrime;
-  }
-  for (; i < size; ++i) hash = (hash ^ static_cast<uint8_t>(data[i])) * kPrime;
-  return MixBits(hash);
-}
-
-// Appends little-endian fields to a byte string.
-class ByteWriter {
- public:
-  template <typename T>
-  void Put(const T& value) {
-    const size_t at = bytes_.size();
-    bytes_.resize(at + sizeof(T));
-    std::memcpy(&bytes_[at], &value, sizeof(T));
-  }
-  void PutString(const std::string& text) {
-    CAOA_CHECK_LE(text.size(), kMaxStringBytes) << "string too long for a dataset record";
-    Put<uint32_t>(static_cast<uint32_t>(text.size()));
-    bytes_ += text;
-  }
-  void PutPoints(const Points& points) {
-    const size_t at = bytes_.size();
-    bytes_.resize(at + points.size() * sizeof(Vector3f));
-    if (!points.empty()) std::memcpy(&bytes_[at], points.data(), points.size() * sizeof(Vector3f));
-  }
-  std::string& bytes() { return bytes_; }
-
- private:
-  std::string bytes_;
-};
-
-// Reads fields from a byte range; every overrun throws InputError(path, what + position).
-class ByteReader {
- public:
-  ByteReader(const char* data, size_t size, const std::string& path, std::string what)
-      : data_(data), size_(size), path_(path), what_(std::move(what)) {}
-
-  template <typename T>
-  T Get() {
-    Require(sizeof(T));
-    T value;
-    std::memcpy(&value, data_ + position_, sizeof(T));
-    position_ += sizeof(T);
-    return value;
-  }
-  std::string GetString() {
-    const uint32_t length = Get<uint32_t>();
-    if (length > kMaxStringBytes) Fail("string length " + std::to_string(length) + " too large");
-    Require(length);
-    std::string text(data_ + position_, length);
-    position_ += length;
-    return text;
-  }
-  Points GetPoints(uint32_t count) {
-    const size_t bytes = static_cast<size_t>(count) * sizeof(Vector3f);
-    Require(bytes);
-    Points points(count);
-    if (count > 0) std::memcpy(static_cast<void*>(points.data()), data_ + position_, bytes);
-    position_ += bytes;
-    return points;
-  }
-  size_t position() const { return position_; }
-  [[noreturn]] void Fail(const std::string& reason) const {
-    throw InputError(path_, what_ + ": " + reason + " (at byte " + std::to_string(position_) + ")");
-  }
-
- private:
-  void Require(size_t bytes) {
-    if (bytes > size_ - position_) Fail("truncated");
-  }
-
-  const char* data_;
-  size_t size_;
-  size_t position_ = 0;
-  std::string path_;
-  std::string what_;
-};
 
 bool IsValidDatasetName(const std::string& name) {
   if (name.empty()) return false;
@@ -147,11 +61,11 @@ std::string EncodeRecord(const CompletionSample& sample) {
   ByteWriter out;
   out.Put<uint32_t>(kRecordMagic);
   out.Put<uint32_t>(0);  // Record size, patched below.
-  out.PutString(sample.sample_id);
-  out.PutString(sample.scene_id);
-  out.PutString(sample.catid_cad);
-  out.PutString(sample.id_cad);
-  out.PutString(sample.split);
+  out.PutString(sample.sample_id, kMaxStringBytes);
+  out.PutString(sample.scene_id, kMaxStringBytes);
+  out.PutString(sample.catid_cad, kMaxStringBytes);
+  out.PutString(sample.id_cad, kMaxStringBytes);
+  out.PutString(sample.split, kMaxStringBytes);
   out.Put<int32_t>(static_cast<int32_t>(sample.symmetry));
   out.Put<int32_t>(sample.scannet_instance_id);
   out.Put<uint32_t>(sample.association_ambiguous ? kAmbiguousFlag : 0u);
@@ -165,15 +79,15 @@ std::string EncodeRecord(const CompletionSample& sample) {
   out.Put<uint32_t>(static_cast<uint32_t>(sample.object.size()));
   out.Put<uint32_t>(static_cast<uint32_t>(sample.context.size()));
   out.Put<uint32_t>(static_cast<uint32_t>(sample.target.size()));
-  out.PutPoints(sample.object);
-  out.PutPoints(sample.context);
-  out.PutPoints(sample.target);
+  out.PutArray(sample.object);
+  out.PutArray(sample.context);
+  out.PutArray(sample.target);
   std::string& bytes = out.bytes();
   const uint32_t record_bytes = static_cast<uint32_t>(bytes.size() + sizeof(uint64_t));
   CAOA_CHECK_EQ(static_cast<size_t>(record_bytes), bytes.size() + sizeof(uint64_t))
       << "record over 4 GiB";
   std::memcpy(&bytes[4], &record_bytes, sizeof(record_bytes));
-  out.Put<uint64_t>(Checksum(bytes.data(), bytes.size()));
+  out.Put<uint64_t>(WordChecksum(bytes.data(), bytes.size()));
   return std::move(out.bytes());
 }
 
@@ -185,14 +99,14 @@ CompletionSample DecodeRecord(const std::string& bytes, DatasetKind kind, const 
   std::memcpy(&stored_checksum, bytes.data() + bytes.size() - 8, 8);
   if (in.Get<uint32_t>() != kRecordMagic) in.Fail("bad record magic (wrong offset or corrupt)");
   if (in.Get<uint32_t>() != bytes.size()) in.Fail("record size disagrees with the index");
-  if (Checksum(bytes.data(), bytes.size() - 8) != stored_checksum) in.Fail("checksum mismatch");
+  if (WordChecksum(bytes.data(), bytes.size() - 8) != stored_checksum) in.Fail("checksum mismatch");
   CompletionSample sample;
   sample.kind = kind;
-  sample.sample_id = in.GetString();
-  sample.scene_id = in.GetString();
-  sample.catid_cad = in.GetString();
-  sample.id_cad = in.GetString();
-  sample.split = in.GetString();
+  sample.sample_id = in.GetString(kMaxStringBytes);
+  sample.scene_id = in.GetString(kMaxStringBytes);
+  sample.catid_cad = in.GetString(kMaxStringBytes);
+  sample.id_cad = in.GetString(kMaxStringBytes);
+  sample.split = in.GetString(kMaxStringBytes);
   const int32_t symmetry = in.Get<int32_t>();
   if (symmetry < 0 || symmetry > static_cast<int32_t>(Symmetry::kRotateInf)) {
     in.Fail("bad symmetry " + std::to_string(symmetry));
@@ -216,9 +130,9 @@ CompletionSample DecodeRecord(const std::string& bytes, DatasetKind kind, const 
       num_target != entry.num_target) {
     in.Fail("point counts disagree with the manifest");
   }
-  sample.object = in.GetPoints(num_object);
-  sample.context = in.GetPoints(num_context);
-  sample.target = in.GetPoints(num_target);
+  sample.object = in.GetArray<Vector3f>(num_object);
+  sample.context = in.GetArray<Vector3f>(num_context);
+  sample.target = in.GetArray<Vector3f>(num_target);
   if (in.position() + 8 != bytes.size()) in.Fail("unexpected bytes after the point arrays");
   if (sample.sample_id != entry.sample_id) in.Fail("sample id disagrees with the manifest");
   return sample;
@@ -366,7 +280,7 @@ void DatasetShardWriter::Commit(const std::string& report_json) {
   ByteWriter footer;
   footer.Put<uint64_t>(offset_);
   footer.Put<uint64_t>(entries_.size());
-  footer.Put<uint64_t>(Checksum(index.bytes().data(), index.bytes().size()));
+  footer.Put<uint64_t>(WordChecksum(index.bytes().data(), index.bytes().size()));
   for (char c : kFooterMagic) footer.Put<char>(c);
   binary_->Write(index.bytes());
   binary_->Write(footer.bytes());
@@ -578,7 +492,7 @@ void DatasetReader::AddShard(const std::string& manifest_path) {
       footer_samples == info.num_samples, binary,
       "holds " << footer_samples << " samples, its manifest lists " << info.num_samples);
   CAOA_CHECK_INPUT(index_offset == actual_bytes - tail.size(), binary, "bad index offset");
-  CAOA_CHECK_INPUT(Checksum(tail.data(), index_bytes) == index_checksum, binary,
+  CAOA_CHECK_INPUT(WordWordChecksum(tail.data(), index_bytes) == index_checksum, binary,
                    "index checksum mismatch (corrupt)");
 
   ByteReader index(tail.data(), index_bytes, binary, "index");
