@@ -199,6 +199,156 @@ bool ParseManifestName(const std::string& file_name, const std::string& name, Sh
   return true;
 }
 
+// The manifest's format and version, which decide whether the rest can be read at all.
+void CheckManifestFormat(const Json& manifest, const std::string& path) {
+  CAOA_CHECK_INPUT(manifest.is_object(), path, "expected a JSON object");
+  CAOA_CHECK_INPUT(OptionalString(manifest, "format", path, "") == kManifestFormat, path,
+                   "not a caoa dataset manifest (format != " << kManifestFormat << ")");
+  const long long version =
+      RequireInteger(RequireField(manifest, "version", path, ""), path, "version");
+  CAOA_CHECK_INPUT(
+      version == kDatasetFormatVersion, path,
+      "format version " << version << " (this build reads " << kDatasetFormatVersion << ")");
+}
+
+// The shard's description in its manifest at `path`, every field checked; the per-sample list
+// is checked against the binary file by MatchIndexToManifest.
+ShardInfo ParseShardManifest(const Json& manifest, const std::string& path) {
+  CheckManifestFormat(manifest, path);
+  ShardInfo info;
+  info.manifest_path = path;
+  try {
+    info.kind =
+        ParseDatasetKind(RequireString(RequireField(manifest, "kind", path, ""), path, "kind"));
+    info.shard =
+        ParseShard(RequireString(RequireField(manifest, "shard", path, ""), path, "shard"));
+  } catch (const InputError& error) {
+    throw InputError(path, error.reason());
+  }
+  const Json& seed = RequireField(manifest, "seed", path, "");
+  CAOA_CHECK_INPUT(seed.is_number_unsigned(), path, "seed: expected an unsigned integer");
+  info.seed = seed.get<uint64_t>();
+  const std::string binary_name =
+      RequireString(RequireField(manifest, "binary", path, ""), path, "binary");
+  CAOA_CHECK_INPUT(!binary_name.empty() && binary_name.find('/') == std::string::npos, path,
+                   "binary: expected a file name beside the manifest");
+  info.binary_path = JoinPaths(Dirname(path), binary_name);
+  info.file_bytes = RequireOffset(manifest, "file_bytes", path, "");
+  info.options_json = RequireField(manifest, "options", path, "").dump();
+  info.report_json = RequireField(manifest, "report", path, "").dump();
+  const Json& samples = RequireField(manifest, "samples", path, "");
+  CAOA_CHECK_INPUT(samples.is_array(), path, "samples: expected an array");
+  info.num_samples = samples.size();
+  CAOA_CHECK_INPUT(RequireOffset(manifest, "num_samples", path, "") == info.num_samples, path,
+                   "num_samples disagrees with the sample list");
+  return info;
+}
+
+uint64_t IndexBytes(const ShardInfo& info) { return kIndexEntryBytes * info.num_samples; }
+
+// Opens the shard's binary file read-only after checking that its size is the manifest's.
+int OpenShardBinary(const ShardInfo& info) {
+  const std::string& binary = info.binary_path;
+  CAOA_CHECK_INPUT(FileExists(binary), binary,
+                   "dataset binary file not found (manifest " << info.manifest_path << ")");
+  const uint64_t actual_bytes = FileSize(binary);
+  CAOA_CHECK_INPUT(actual_bytes == info.file_bytes, binary,
+                   "file has " << actual_bytes << " bytes, its manifest says " << info.file_bytes
+                               << " (truncated or replaced?)");
+  CAOA_CHECK_INPUT(actual_bytes >= kHeaderBytes + kFooterBytes + IndexBytes(info), binary,
+                   "file too short for " << info.num_samples << " samples");
+  const int descriptor = ::open(binary.c_str(), O_RDONLY | O_CLOEXEC);
+  CAOA_CHECK_INPUT(descriptor >= 0, binary, "cannot open: " << std::strerror(errno));
+  return descriptor;
+}
+
+// Magic, format version, byte order and dataset kind of the binary file's header.
+void CheckShardHeader(int descriptor, const ShardInfo& info) {
+  const std::string& binary = info.binary_path;
+  std::string header(kHeaderBytes, '\0');
+  ReadExactly(descriptor, 0, header.size(), header.data(), binary);
+  ByteReader header_in(header.data(), header.size(), binary, "header");
+  CAOA_CHECK_INPUT(std::memcmp(header.data(), kHeaderMagic, 8) == 0, binary,
+                   "not a caoa dataset file (bad magic)");
+  header_in.Get<uint64_t>();  // The magic, checked above.
+  const uint32_t file_version = header_in.Get<uint32_t>();
+  CAOA_CHECK_INPUT(file_version == kDatasetFormatVersion, binary,
+                   "format version " << file_version);
+  CAOA_CHECK_INPUT(header_in.Get<uint32_t>() == kByteOrderMark, binary,
+                   "written with another byte order");
+  CAOA_CHECK_INPUT(header_in.Get<uint32_t>() == static_cast<uint32_t>(info.kind), binary,
+                   "dataset kind disagrees with the manifest");
+}
+
+// The index at the end of the binary file (one offset and size per record), verified against
+// the footer behind it; `index_offset` is where the index starts (= where the records end).
+std::string ReadShardIndex(int descriptor, const ShardInfo& info, uint64_t* index_offset) {
+  const std::string& binary = info.binary_path;
+  const uint64_t index_bytes = IndexBytes(info);
+  std::string tail(index_bytes + kFooterBytes, '\0');
+  ReadExactly(descriptor, info.file_bytes - tail.size(), tail.size(), tail.data(), binary);
+  ByteReader footer(tail.data() + index_bytes, kFooterBytes, binary, "footer");
+  *index_offset = footer.Get<uint64_t>();
+  const uint64_t footer_samples = footer.Get<uint64_t>();
+  const uint64_t index_checksum = footer.Get<uint64_t>();
+  CAOA_CHECK_INPUT(std::memcmp(tail.data() + index_bytes + 24, kFooterMagic, 8) == 0, binary,
+                   "bad footer magic (truncated or corrupt)");
+  CAOA_CHECK_INPUT(
+      footer_samples == info.num_samples, binary,
+      "holds " << footer_samples << " samples, its manifest lists " << info.num_samples);
+  CAOA_CHECK_INPUT(*index_offset == info.file_bytes - tail.size(), binary, "bad index offset");
+  CAOA_CHECK_INPUT(WordChecksum(tail.data(), index_bytes) == index_checksum, binary,
+                   "index checksum mismatch (corrupt)");
+  tail.resize(index_bytes);
+  return tail;
+}
+
+// Sample `i` of the manifest's list (`where` names it in errors).
+SampleEntry ParseSampleEntry(const Json& item, const std::string& path, const std::string& where) {
+  CAOA_CHECK_INPUT(item.is_object(), path, where << ": expected an object");
+  SampleEntry entry;
+  entry.sample_id = RequireString(RequireField(item, "id", path, where), path, where + ".id");
+  entry.scene_id = OptionalString(item, "scene", path, where);
+  entry.split = OptionalString(item, "split", path, where);
+  entry.catid_cad = OptionalString(item, "catid_cad", path, where);
+  entry.id_cad = OptionalString(item, "id_cad", path, where);
+  entry.offset = RequireOffset(item, "offset", path, where);
+  entry.bytes = RequireOffset(item, "bytes", path, where);
+  entry.num_object = RequireCount(item, "object", path, where);
+  entry.num_context = RequireCount(item, "context", path, where);
+  entry.num_target = RequireCount(item, "target", path, where);
+  return entry;
+}
+
+// The manifest's samples, each checked against its index entry: the records must follow each
+// other without gap or overlap from the header up to the index.
+std::vector<SampleEntry> MatchIndexToManifest(const Json& samples, const std::string& index_bytes,
+                                              uint64_t index_offset, const ShardInfo& info,
+                                              int shard_position) {
+  const std::string& path = info.manifest_path;
+  const std::string& binary = info.binary_path;
+  ByteReader index(index_bytes.data(), index_bytes.size(), binary, "index");
+  std::vector<SampleEntry> entries;
+  uint64_t expected_offset = kHeaderBytes;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const std::string where = "samples[" + std::to_string(i) + "]";
+    SampleEntry entry = ParseSampleEntry(samples[i], path, where);
+    entry.shard = shard_position;
+    const uint64_t offset = index.Get<uint64_t>();
+    const uint64_t bytes = index.Get<uint64_t>();
+    CAOA_CHECK_INPUT(
+        offset == entry.offset && bytes == entry.bytes, binary,
+        where << " ('" << entry.sample_id << "'): index disagrees with the manifest " << path);
+    // Records are contiguous: any gap or overlap means a damaged index.
+    CAOA_CHECK_INPUT(offset == expected_offset, binary, where << ": record not contiguous");
+    expected_offset = offset + bytes;
+    CAOA_CHECK_INPUT(expected_offset <= index_offset, binary, where << ": record past the index");
+    entries.push_back(std::move(entry));
+  }
+  CAOA_CHECK_INPUT(expected_offset == index_offset, binary, "bytes between records and index");
+  return entries;
+}
+
 }  // namespace
 
 std::string ShardBinaryPath(const std::string& dir, const std::string& name, const Shard& shard) {
@@ -414,118 +564,16 @@ DatasetReader DatasetReader::OpenShard(const std::string& manifest_path) {
 }
 
 void DatasetReader::AddShard(const std::string& manifest_path) {
-  const std::string& path = manifest_path;
-  const Json manifest = ReadJsonFile(path);
-  CAOA_CHECK_INPUT(manifest.is_object(), path, "expected a JSON object");
-  CAOA_CHECK_INPUT(OptionalString(manifest, "format", path, "") == kManifestFormat, path,
-                   "not a caoa dataset manifest (format != " << kManifestFormat << ")");
-  const long long version =
-      RequireInteger(RequireField(manifest, "version", path, ""), path, "version");
-  CAOA_CHECK_INPUT(
-      version == kDatasetFormatVersion, path,
-      "format version " << version << " (this build reads " << kDatasetFormatVersion << ")");
-  ShardInfo info;
-  info.manifest_path = path;
-  try {
-    info.kind =
-        ParseDatasetKind(RequireString(RequireField(manifest, "kind", path, ""), path, "kind"));
-    info.shard =
-        ParseShard(RequireString(RequireField(manifest, "shard", path, ""), path, "shard"));
-  } catch (const InputError& error) {
-    throw InputError(path, error.reason());
-  }
-  const Json& seed = RequireField(manifest, "seed", path, "");
-  CAOA_CHECK_INPUT(seed.is_number_unsigned(), path, "seed: expected an unsigned integer");
-  info.seed = seed.get<uint64_t>();
-  const std::string binary_name =
-      RequireString(RequireField(manifest, "binary", path, ""), path, "binary");
-  CAOA_CHECK_INPUT(!binary_name.empty() && binary_name.find('/') == std::string::npos, path,
-                   "binary: expected a file name beside the manifest");
-  info.binary_path = JoinPaths(Dirname(path), binary_name);
-  info.file_bytes = RequireOffset(manifest, "file_bytes", path, "");
-  info.options_json = RequireField(manifest, "options", path, "").dump();
-  info.report_json = RequireField(manifest, "report", path, "").dump();
-  const Json& samples = RequireField(manifest, "samples", path, "");
-  CAOA_CHECK_INPUT(samples.is_array(), path, "samples: expected an array");
-  info.num_samples = samples.size();
-  CAOA_CHECK_INPUT(RequireOffset(manifest, "num_samples", path, "") == info.num_samples, path,
-                   "num_samples disagrees with the sample list");
-
-  // The binary file: size, header, footer and index must agree with the manifest.
-  const std::string& binary = info.binary_path;
-  CAOA_CHECK_INPUT(FileExists(binary), binary,
-                   "dataset binary file not found (manifest " << path << ")");
-  const uint64_t actual_bytes = FileSize(binary);
-  CAOA_CHECK_INPUT(actual_bytes == info.file_bytes, binary,
-                   "file has " << actual_bytes << " bytes, its manifest says " << info.file_bytes
-                               << " (truncated or replaced?)");
-  const uint64_t index_bytes = kIndexEntryBytes * info.num_samples;
-  CAOA_CHECK_INPUT(actual_bytes >= kHeaderBytes + kFooterBytes + index_bytes, binary,
-                   "file too short for " << info.num_samples << " samples");
-  const int descriptor = ::open(binary.c_str(), O_RDONLY | O_CLOEXEC);
-  CAOA_CHECK_INPUT(descriptor >= 0, binary, "cannot open: " << std::strerror(errno));
+  const Json manifest = ReadJsonFile(manifest_path);
+  ShardInfo info = ParseShardManifest(manifest, manifest_path);
+  const int descriptor = OpenShardBinary(info);
   descriptors_.push_back(descriptor);  // Closed by the destructor, also when a check throws.
-
-  std::string header(kHeaderBytes, '\0');
-  ReadExactly(descriptor, 0, header.size(), header.data(), binary);
-  ByteReader header_in(header.data(), header.size(), binary, "header");
-  CAOA_CHECK_INPUT(std::memcmp(header.data(), kHeaderMagic, 8) == 0, binary,
-                   "not a caoa dataset file (bad magic)");
-  header_in.Get<uint64_t>();  // The magic, checked above.
-  const uint32_t file_version = header_in.Get<uint32_t>();
-  CAOA_CHECK_INPUT(file_version == kDatasetFormatVersion, binary,
-                   "format version " << file_version);
-  CAOA_CHECK_INPUT(header_in.Get<uint32_t>() == kByteOrderMark, binary,
-                   "written with another byte order");
-  CAOA_CHECK_INPUT(header_in.Get<uint32_t>() == static_cast<uint32_t>(info.kind), binary,
-                   "dataset kind disagrees with the manifest");
-
-  std::string tail(index_bytes + kFooterBytes, '\0');
-  ReadExactly(descriptor, actual_bytes - tail.size(), tail.size(), tail.data(), binary);
-  ByteReader footer(tail.data() + index_bytes, kFooterBytes, binary, "footer");
-  const uint64_t index_offset = footer.Get<uint64_t>();
-  const uint64_t footer_samples = footer.Get<uint64_t>();
-  const uint64_t index_checksum = footer.Get<uint64_t>();
-  CAOA_CHECK_INPUT(std::memcmp(tail.data() + index_bytes + 24, kFooterMagic, 8) == 0, binary,
-                   "bad footer magic (truncated or corrupt)");
-  CAOA_CHECK_INPUT(
-      footer_samples == info.num_samples, binary,
-      "holds " << footer_samples << " samples, its manifest lists " << info.num_samples);
-  CAOA_CHECK_INPUT(index_offset == actual_bytes - tail.size(), binary, "bad index offset");
-  CAOA_CHECK_INPUT(WordWordChecksum(tail.data(), index_bytes) == index_checksum, binary,
-                   "index checksum mismatch (corrupt)");
-
-  ByteReader index(tail.data(), index_bytes, binary, "index");
-  const int shard_position = static_cast<int>(shards_.size());
-  uint64_t expected_offset = kHeaderBytes;
-  for (size_t i = 0; i < samples.size(); ++i) {
-    const Json& item = samples[i];
-    const std::string where = "samples[" + std::to_string(i) + "]";
-    CAOA_CHECK_INPUT(item.is_object(), path, where << ": expected an object");
-    SampleEntry entry;
-    entry.sample_id = RequireString(RequireField(item, "id", path, where), path, where + ".id");
-    entry.scene_id = OptionalString(item, "scene", path, where);
-    entry.split = OptionalString(item, "split", path, where);
-    entry.catid_cad = OptionalString(item, "catid_cad", path, where);
-    entry.id_cad = OptionalString(item, "id_cad", path, where);
-    entry.shard = shard_position;
-    entry.offset = RequireOffset(item, "offset", path, where);
-    entry.bytes = RequireOffset(item, "bytes", path, where);
-    entry.num_object = RequireCount(item, "object", path, where);
-    entry.num_context = RequireCount(item, "context", path, where);
-    entry.num_target = RequireCount(item, "target", path, where);
-    const uint64_t offset = index.Get<uint64_t>();
-    const uint64_t bytes = index.Get<uint64_t>();
-    CAOA_CHECK_INPUT(
-        offset == entry.offset && bytes == entry.bytes, binary,
-        where << " ('" << entry.sample_id << "'): index disagrees with the manifest " << path);
-    // Records are contiguous: any gap or overlap means a damaged index.
-    CAOA_CHECK_INPUT(offset == expected_offset, binary, where << ": record not contiguous");
-    expected_offset = offset + bytes;
-    CAOA_CHECK_INPUT(expected_offset <= index_offset, binary, where << ": record past the index");
-    entries_.push_back(std::move(entry));
-  }
-  CAOA_CHECK_INPUT(expected_offset == index_offset, binary, "bytes between records and index");
+  CheckShardHeader(descriptor, info);
+  uint64_t index_offset = 0;
+  const std::string index = ReadShardIndex(descriptor, info, &index_offset);
+  const std::vector<SampleEntry> entries = MatchIndexToManifest(
+      manifest.at("samples"), index, index_offset, info, static_cast<int>(shards_.size()));
+  entries_.insert(entries_.end(), entries.begin(), entries.end());
   shards_.push_back(std::move(info));
 }
 
