@@ -10,12 +10,12 @@
 #include "caoa/pipeline/benchmark.h"
 #include "caoa/pipeline/box_eval.h"
 #include "caoa/segment/segment.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/sim/world.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
+#include "caoa/util/sha256.h"
 #include "caoa/util/string.h"
 #include "caoa/util/timer.h"
 

@@ -15,11 +15,11 @@
 #include "caoa/pipeline/segment_job.h"
 #include "caoa/segment/features.h"
 #include "caoa/segment/segment.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
+#include "caoa/util/sha256.h"
 #include "caoa/util/shard.h"
 #include "caoa/util/version.h"
 

@@ -8,11 +8,11 @@
 #include "caoa/io/json.h"
 #include "caoa/io/ply.h"
 #include "caoa/io/scan2cad.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
+#include "caoa/util/sha256.h"
 #include "caoa/util/string.h"
 #include "caoa/util/timer.h"
 

@@ -1,10 +1,10 @@
 #include "caoa/pipeline/cad_pool.h"
 
 #include "caoa/align/point_prep.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/util/check.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/random.h"
+#include "caoa/util/sha256.h"
 
 namespace caoa {
 

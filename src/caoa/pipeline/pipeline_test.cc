@@ -24,13 +24,13 @@
 #include "caoa/pipeline/tiny_models.h"
 #include "caoa/render/color.h"
 #include "caoa/render/image.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/sim/cad_library.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/progress.h"
+#include "caoa/util/sha256.h"
 
 namespace caoa {
 namespace {

@@ -6,11 +6,11 @@
 #include "caoa/io/instance_masks.h"
 #include "caoa/io/json.h"
 #include "caoa/segment/segment.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
+#include "caoa/util/sha256.h"
 #include "caoa/util/string.h"
 
 namespace caoa {

@@ -14,7 +14,6 @@
 #include "caoa/io/scan2cad.h"
 #include "caoa/segment/features.h"
 #include "caoa/segment/forest.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/segment/split.h"
 #include "caoa/segment/structure.h"
 #include "caoa/sim/world.h"
@@ -443,16 +442,6 @@ TEST(Predictions, NyuIdsAndScanNetFormatRoundTrip) {
   EXPECT_EQ(read[0].vertices, instances[0].vertices);
   EXPECT_EQ(read[1].vertices, instances[2].vertices);
   EXPECT_NEAR(read[0].confidence, 0.75, 1e-6);
-}
-
-TEST(Sha256, KnownDigests) {
-  EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-  EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  // Two blocks of padding (56 bytes) and more than one block of data.
-  EXPECT_EQ(Sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
-            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
-  EXPECT_EQ(Sha256Hex(std::string(1000, 'a')),
-            "41edece42d63e8d9bf515a9ba6932e1c20cbc9f5a5d134645adb5db1b9737ea3");
 }
 
 // --- On a simulated world: training, segmentation, model files ------------------------------

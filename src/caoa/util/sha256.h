@@ -1,4 +1,5 @@
-// SHA-256 (FIPS 180-4) of a byte string or a file, for the model manifests.
+// SHA-256 (FIPS 180-4) of a byte string or a file, from nettle: the digests that the model
+// manifests, the segment / align summaries and the CAD pool's cache keys record.
 #pragma once
 
 #include <string>
