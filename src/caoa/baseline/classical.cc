@@ -11,7 +11,6 @@
 #include <open3d/utility/Random.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -20,6 +19,7 @@
 #include "caoa/baseline/classical_shot.h"
 #include "caoa/geometry/sampling.h"
 #include "caoa/util/check.h"
+#include "caoa/util/enum_names.h"
 #include "caoa/util/random.h"
 #include "caoa/util/timer.h"
 
@@ -319,22 +319,24 @@ Pose9 FitPerAxisScale(const Points& cad, const Open3dCloud& source, Pose9 pose, 
 
 }  // namespace
 
+namespace {
+
+constexpr EnumName<ClassicalDescriptor> kDescriptorNames[] = {
+    {ClassicalDescriptor::kFpfh, "FPFH"},
+    {ClassicalDescriptor::kShot, "SHOT"},
+};
+
+}  // namespace
+
 const char* ClassicalDescriptorName(ClassicalDescriptor descriptor) {
-  switch (descriptor) {
-    case ClassicalDescriptor::kFpfh:
-      return "FPFH";
-    case ClassicalDescriptor::kShot:
-      return "SHOT";
-  }
-  return "?";
+  return EnumNameOr(kDescriptorNames, descriptor, "?");
 }
 
+// Any case: the CLI spells them "fpfh" / "shot", tables and logs "FPFH" / "SHOT".
 ClassicalDescriptor ParseClassicalDescriptor(const std::string& name) {
-  std::string lower = name;
-  std::transform(lower.begin(), lower.end(), lower.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (lower == "fpfh") return ClassicalDescriptor::kFpfh;
-  if (lower == "shot") return ClassicalDescriptor::kShot;
+  if (const auto descriptor = FindEnum(kDescriptorNames, name, /*ignore_case=*/true)) {
+    return *descriptor;
+  }
   throw InputError("", "unknown classical descriptor '" + name + "' (expected fpfh or shot)");
 }
 

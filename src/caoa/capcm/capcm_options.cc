@@ -1,23 +1,24 @@
 #include "caoa/capcm/capcm_options.h"
 
 #include "caoa/util/check.h"
+#include "caoa/util/enum_names.h"
 
 namespace caoa {
+namespace {
+
+constexpr EnumName<CapcmDecoder> kDecoderNames[] = {
+    {CapcmDecoder::kSeedUpsample, "seed-upsample"},
+    {CapcmDecoder::kPcnGlobal, "pcn"},
+};
+
+}  // namespace
 
 const char* CapcmDecoderName(CapcmDecoder decoder) {
-  switch (decoder) {
-    case CapcmDecoder::kSeedUpsample:
-      return "seed-upsample";
-    case CapcmDecoder::kPcnGlobal:
-      return "pcn";
-  }
-  return "unknown";
+  return EnumNameOr(kDecoderNames, decoder, "unknown");
 }
 
 CapcmDecoder ParseCapcmDecoder(const std::string& name) {
-  if (name == "seed-upsample") return CapcmDecoder::kSeedUpsample;
-  if (name == "pcn") return CapcmDecoder::kPcnGlobal;
-  throw InputError("--decoder", "unknown decoder '" + name + "' (seed-upsample or pcn)");
+  return ParseEnum(kDecoderNames, name, "--decoder", "decoder");
 }
 
 void CapcmNetworkOptions::Check() const {

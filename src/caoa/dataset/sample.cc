@@ -1,17 +1,13 @@
 #include "caoa/dataset/sample.h"
 
 #include "caoa/util/check.h"
+#include "caoa/util/enum_names.h"
 
 namespace caoa {
 
 namespace {
 
-struct KindName {
-  DatasetKind kind;
-  const char* name;
-};
-
-constexpr KindName kKindNames[] = {
+constexpr EnumName<DatasetKind> kKindNames[] = {
     {DatasetKind::kS2cCompletion, "s2c"},
     {DatasetKind::kSnIndoor, "sn-indoor"},
     {DatasetKind::kPcn, "pcn"},
@@ -31,19 +27,11 @@ void AppendFeatures(const Points& points, float flag, std::vector<float>* featur
 }  // namespace
 
 const char* DatasetKindName(DatasetKind kind) {
-  for (const KindName& entry : kKindNames) {
-    if (entry.kind == kind) return entry.name;
-  }
-  CAOA_CHECK(false) << "unknown DatasetKind " << static_cast<int>(kind);
-  return "";
+  return EnumNameOrDie(kKindNames, kind, "DatasetKind");
 }
 
 DatasetKind ParseDatasetKind(const std::string& name) {
-  for (const KindName& entry : kKindNames) {
-    if (name == entry.name) return entry.kind;
-  }
-  throw InputError("", "unknown dataset kind '" + name +
-                           "' (expected s2c, sn-indoor, pcn, shapenet55 or shapenet34)");
+  return ParseEnum(kKindNames, name, "", "dataset kind", "expected ");
 }
 
 std::vector<float> MakeInputFeatures(const CompletionSample& sample) {

@@ -11,6 +11,7 @@
 #include "caoa/io/json.h"
 #include "caoa/sim/scanner.h"
 #include "caoa/util/check.h"
+#include "caoa/util/enum_names.h"
 #include "caoa/util/random.h"
 
 namespace caoa {
@@ -155,25 +156,22 @@ CompletionSample ShapeNetViewSample(DatasetKind kind, const CadModel& model, con
 // ---------------------------------------------------------------------------------------------
 // Shared pieces.
 
+namespace {
+
+constexpr EnumName<CompletionDifficulty> kDifficultyNames[] = {
+    {CompletionDifficulty::kEasy, "easy"},
+    {CompletionDifficulty::kMedium, "medium"},
+    {CompletionDifficulty::kHard, "hard"},
+};
+
+}  // namespace
+
 const char* DifficultyName(CompletionDifficulty difficulty) {
-  switch (difficulty) {
-    case CompletionDifficulty::kEasy:
-      return "easy";
-    case CompletionDifficulty::kMedium:
-      return "medium";
-    case CompletionDifficulty::kHard:
-      return "hard";
-  }
-  CAOA_CHECK(false) << "unknown CompletionDifficulty " << static_cast<int>(difficulty);
-  return "";
+  return EnumNameOrDie(kDifficultyNames, difficulty, "CompletionDifficulty");
 }
 
 CompletionDifficulty ParseDifficulty(const std::string& name) {
-  for (const CompletionDifficulty difficulty :
-       {CompletionDifficulty::kEasy, CompletionDifficulty::kMedium, CompletionDifficulty::kHard}) {
-    if (name == DifficultyName(difficulty)) return difficulty;
-  }
-  throw InputError("", "unknown difficulty '" + name + "' (expected easy, medium or hard)");
+  return ParseEnum(kDifficultyNames, name, "", "difficulty", "expected ");
 }
 
 double RemovedShare(CompletionDifficulty difficulty) {

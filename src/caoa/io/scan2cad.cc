@@ -4,26 +4,29 @@
 
 #include "caoa/io/json.h"
 #include "caoa/util/check.h"
+#include "caoa/util/enum_names.h"
 #include "caoa/util/file.h"
 
 namespace caoa {
 
+namespace {
+
+constexpr EnumName<Symmetry> kSymmetryLabels[] = {
+    {Symmetry::kNone, "__SYM_NONE"},
+    {Symmetry::kRotate2, "__SYM_ROTATE_UP_2"},
+    {Symmetry::kRotate4, "__SYM_ROTATE_UP_4"},
+    {Symmetry::kRotateInf, "__SYM_ROTATE_UP_INF"},
+};
+
+}  // namespace
+
 Symmetry ParseSymmetry(const std::string& label) {
-  if (label == "__SYM_NONE") return Symmetry::kNone;
-  if (label == "__SYM_ROTATE_UP_2") return Symmetry::kRotate2;
-  if (label == "__SYM_ROTATE_UP_4") return Symmetry::kRotate4;
-  if (label == "__SYM_ROTATE_UP_INF") return Symmetry::kRotateInf;
+  if (const auto symmetry = FindEnum(kSymmetryLabels, label)) return *symmetry;
   throw Error("unknown symmetry label '" + label + "'");
 }
 
 const char* SymmetryLabel(Symmetry symmetry) {
-  switch (symmetry) {
-    case Symmetry::kNone: return "__SYM_NONE";
-    case Symmetry::kRotate2: return "__SYM_ROTATE_UP_2";
-    case Symmetry::kRotate4: return "__SYM_ROTATE_UP_4";
-    case Symmetry::kRotateInf: return "__SYM_ROTATE_UP_INF";
-  }
-  return "__SYM_NONE";
+  return EnumNameOr(kSymmetryLabels, symmetry, "__SYM_NONE");
 }
 
 int SymmetryOrder(Symmetry symmetry) {

@@ -9,6 +9,7 @@
 #include "caoa/io/ply.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/util/check.h"
+#include "caoa/util/enum_names.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
@@ -18,23 +19,22 @@
 
 namespace caoa {
 
+namespace {
+
+constexpr EnumName<MaskSource> kMaskSourceNames[] = {
+    {MaskSource::kGroundTruth, "gt"},
+    {MaskSource::kPredictions, "predicted"},
+    {MaskSource::kSegmenter, "segmenter"},
+};
+
+}  // namespace
+
 MaskSource ParseMaskSource(const std::string& name) {
-  if (name == "gt") return MaskSource::kGroundTruth;
-  if (name == "predicted") return MaskSource::kPredictions;
-  if (name == "segmenter") return MaskSource::kSegmenter;
-  throw InputError("--masks", "unknown mask source '" + name + "' (gt, predicted or segmenter)");
+  return ParseEnum(kMaskSourceNames, name, "--masks", "mask source");
 }
 
 const char* MaskSourceName(MaskSource source) {
-  switch (source) {
-    case MaskSource::kGroundTruth:
-      return "gt";
-    case MaskSource::kPredictions:
-      return "predicted";
-    case MaskSource::kSegmenter:
-      return "segmenter";
-  }
-  return "gt";
+  return EnumNameOr(kMaskSourceNames, source, "gt");
 }
 
 void AlignJobOptions::Check() const {

@@ -16,6 +16,7 @@
 #include "caoa/pipeline/model_assignment.h"
 #include "caoa/pipeline/object_size.h"
 #include "caoa/util/check.h"
+#include "caoa/util/enum_names.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/parallel.h"
@@ -23,23 +24,22 @@
 
 namespace caoa {
 
+namespace {
+
+constexpr EnumName<AlignMethod> kAlignMethodNames[] = {
+    {AlignMethod::kCaoa, "caoa"},
+    {AlignMethod::kFpfh, "fpfh"},
+    {AlignMethod::kShot, "shot"},
+};
+
+}  // namespace
+
 AlignMethod ParseAlignMethod(const std::string& name) {
-  if (name == "caoa") return AlignMethod::kCaoa;
-  if (name == "fpfh") return AlignMethod::kFpfh;
-  if (name == "shot") return AlignMethod::kShot;
-  throw InputError("--method", "unknown method '" + name + "' (caoa, fpfh or shot)");
+  return ParseEnum(kAlignMethodNames, name, "--method", "method");
 }
 
 const char* AlignMethodName(AlignMethod method) {
-  switch (method) {
-    case AlignMethod::kCaoa:
-      return "caoa";
-    case AlignMethod::kFpfh:
-      return "fpfh";
-    case AlignMethod::kShot:
-      return "shot";
-  }
-  return "caoa";
+  return EnumNameOr(kAlignMethodNames, method, "caoa");
 }
 
 void ModelFiles::Check() const {

@@ -7,4 +7,4 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET GLOBAL nettle)
 target_link_libraries(caoa_util PRIVATE PkgConfig::NETTLE)
 caoa_add_test(caoa_util_test
-  SOURCES util_test.cc binary_io_test.cc sha256_test.cc DEPS caoa_util)
+  SOURCES util_test.cc binary_io_test.cc enum_names_test.cc sha256_test.cc DEPS caoa_util)
