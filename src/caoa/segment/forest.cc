@@ -23,6 +23,15 @@ std::string ShortFloat(float value) {
   return buffer;
 }
 
+// ShortFloat's number typed as a JSON parser reads its text: an integer when the text has no
+// fraction or exponent ("1", "-0"), else the double nearest to it. The saved forest is the same
+// JSON as when it was written as ShortFloat text and parsed back.
+Json ShortFloatJson(float value) {
+  const std::string text = ShortFloat(value);
+  if (text.find_first_of(".eEn") == std::string::npos) return Json(std::stoll(text));
+  return Json(std::strtod(text.c_str(), nullptr));
+}
+
 // A threshold t with a <= t < b (a < b) of as few significant digits as possible, so that the
 // saved forest is small and reads back bit-identically.
 float SplitThreshold(float a, float b) {
@@ -245,43 +254,42 @@ size_t RandomForest::num_nodes() const {
 // {"num_classes":K,"num_features":F,"trees":[{"feature":[..],"threshold":[..],"right":[..],
 //  "leaves":[[c,p,c,p,..],..]},..]}: nodes in pre-order (left child = index + 1); for a leaf,
 // feature -1, threshold 0 and right = its leaf index; leaves list their non-zero classes.
-std::string RandomForest::ToJsonText() const {
-  std::string out = "{\"num_classes\":" + std::to_string(num_classes_) +
-                    ",\"num_features\":" + std::to_string(num_features_) + ",\"trees\":[";
+Json RandomForest::ToJson() const {
+  Json trees = Json::array();
   for (size_t t = 0; t < trees_.size(); ++t) {
-    const std::vector<Node>& nodes = trees_[t];
-    std::string feature, threshold, right;
-    for (size_t i = 0; i < nodes.size(); ++i) {
-      const char* sep = i == 0 ? "" : ",";
-      const Node& node = nodes[i];
-      feature += sep + std::to_string(node.feature);
-      threshold += sep + (node.feature >= 0 ? ShortFloat(node.threshold) : std::string("0"));
-      right += sep + std::to_string(node.feature >= 0 ? node.right : node.leaf);
+    Json feature = Json::array(), threshold = Json::array(), right = Json::array();
+    for (const Node& node : trees_[t]) {
+      feature.push_back(node.feature);
+      threshold.push_back(node.feature >= 0 ? ShortFloatJson(node.threshold) : Json(0));
+      right.push_back(node.feature >= 0 ? node.right : node.leaf);
     }
-    std::string leaves;
-    for (size_t l = 0; l < leaf_probabilities_[t].size(); ++l) {
-      leaves += l == 0 ? "[" : ",[";
-      bool first = true;
+    Json leaves = Json::array();
+    for (const std::vector<float>& probabilities : leaf_probabilities_[t]) {
+      Json leaf = Json::array();
       for (int c = 0; c < num_classes_; ++c) {
-        const float p = leaf_probabilities_[t][l][c];
-        if (p == 0.0f) continue;
-        leaves += (first ? "" : ",") + std::to_string(c) + "," + ShortFloat(p);
-        first = false;
+        if (probabilities[c] == 0.0f) continue;
+        leaf.push_back(c);
+        leaf.push_back(ShortFloatJson(probabilities[c]));
       }
-      leaves += "]";
+      leaves.push_back(std::move(leaf));
     }
-    out += (t == 0 ? "" : ",");
-    out += "{\"feature\":[" + feature + "],\"threshold\":[" + threshold + "],\"right\":[" + right +
-           "],\"leaves\":[" + leaves + "]}";
+    trees.push_back({{"feature", std::move(feature)},
+                     {"threshold", std::move(threshold)},
+                     {"right", std::move(right)},
+                     {"leaves", std::move(leaves)}});
   }
-  out += "]}";
-  return out;
+  return {{"num_classes", num_classes_}, {"num_features", num_features_}, {"trees", trees}};
 }
+
+std::string RandomForest::ToJsonText() const { return ToJson().dump(); }
 
 RandomForest RandomForest::FromJsonText(const std::string& text,
                                         const std::string& path_for_errors) {
+  return FromJson(ParseJsonText(text, path_for_errors), path_for_errors);
+}
+
+RandomForest RandomForest::FromJson(const Json& json, const std::string& path_for_errors) {
   const std::string& path = path_for_errors;
-  const Json json = ParseJsonText(text, path);
   CAOA_CHECK_INPUT(json.is_object(), path, "forest: expected an object");
   RandomForest forest;
   const long long classes =

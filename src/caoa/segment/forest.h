@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "caoa/io/json.h"
+
 namespace caoa {
 
 struct ForestOptions {
@@ -52,10 +54,13 @@ class RandomForest {
   size_t num_nodes() const;
   bool empty() const { return trees_.empty(); }
 
-  // Compact JSON text ({"num_classes", "num_features", "trees": [...]}) and back. FromJsonText
-  // throws InputError(path_for_errors, reason) on any malformed content (wrong shapes, child
-  // indices out of range or not below their parent, classes out of range, non-finite numbers).
+  // A JSON object ({"num_classes", "num_features", "trees": [...]}) and back, or its compact
+  // text. FromJson / FromJsonText throw InputError(path_for_errors, reason) on any malformed
+  // content (wrong shapes, child indices out of range or not below their parent, classes out of
+  // range, non-finite numbers).
+  Json ToJson() const;
   std::string ToJsonText() const;
+  static RandomForest FromJson(const Json& json, const std::string& path_for_errors);
   static RandomForest FromJsonText(const std::string& text, const std::string& path_for_errors);
 
  private:

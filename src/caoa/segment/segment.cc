@@ -519,10 +519,10 @@ void InstanceSegmenter::Save(const std::string& path) const {
                {"options", OptionsToJson(options_)},
                {"classes", classes_},
                {"feature_names", ClusterFeatureNames()}};
-  json["forest"] = ParseJsonText(forest_.ToJsonText(), path);
+  json["forest"] = forest_.ToJson();
   json["split_feature_names"] = SupportSplitFeatureNames();
   json["split_forest"] =
-      split_forest_.empty() ? Json(nullptr) : ParseJsonText(split_forest_.ToJsonText(), path);
+      split_forest_.empty() ? Json(nullptr) : split_forest_.ToJson();
   WriteFileAtomic(path, json.dump() + "\n");
 }
 
@@ -559,7 +559,7 @@ InstanceSegmenter InstanceSegmenter::Load(const std::string& path) {
                    "root.feature_names differ from this build's " << ClusterFeatureNames().size()
                                                                   << " features");
   RandomForest forest =
-      RandomForest::FromJsonText(RequireField(json, "forest", path, "root").dump(), path);
+      RandomForest::FromJson(RequireField(json, "forest", path, "root"), path);
   CAOA_CHECK_INPUT(
       forest.num_classes() == static_cast<int>(classes.size()), path,
       "forest.num_classes " << forest.num_classes() << " but " << classes.size() << " classes");
@@ -573,7 +573,7 @@ InstanceSegmenter InstanceSegmenter::Load(const std::string& path) {
   const Json& split_json = RequireField(json, "split_forest", path, "root");
   RandomForest split_forest;
   if (!split_json.is_null()) {
-    split_forest = RandomForest::FromJsonText(split_json.dump(), path);
+    split_forest = RandomForest::FromJson(split_json, path);
     CAOA_CHECK_INPUT(
         split_forest.num_classes() == 2 &&
             split_forest.num_features() == static_cast<int>(SupportSplitFeatureNames().size()),

@@ -306,6 +306,37 @@ TEST(Forest, LearnsANonLinearProblemDeterministicallyAndRoundTrips) {
   EXPECT_NE(RandomForest::Train(x, y, 3, options).ToJsonText(), forest.ToJsonText());
 }
 
+// segmenter.json stores each number as its shortest text would read back: a probability of
+// exactly 1 as the integer 1 (not 1.0), a threshold as the double of its short decimal.
+TEST(Forest, JsonNumbersAreShortest) {
+  std::vector<std::vector<float>> x;
+  std::vector<int> y;
+  MakeXorData(200, 1, &x, &y);
+  ForestOptions options;
+  options.num_trees = 3;
+  options.num_threads = 1;
+  const Json json = RandomForest::Train(x, y, 3, options).ToJson();
+  EXPECT_EQ(json, Json::parse(json.dump()));
+  int integer_probabilities = 0, short_thresholds = 0;
+  for (const Json& tree : json["trees"]) {
+    for (const Json& leaf : tree["leaves"]) {
+      for (size_t k = 1; k < leaf.size(); k += 2) {
+        if (leaf[k] == 1) EXPECT_TRUE(leaf[k].is_number_integer()) << leaf.dump();
+        integer_probabilities += leaf[k].is_number_integer();
+      }
+    }
+    for (size_t i = 0; i < tree["feature"].size(); ++i) {
+      if (tree["feature"][i] < 0) continue;
+      const std::string text = tree["threshold"][i].dump();
+      short_thresholds += text.size() <= 8;
+      EXPECT_EQ(static_cast<float>(tree["threshold"][i].get<double>()),
+                std::strtof(text.c_str(), nullptr));
+    }
+  }
+  EXPECT_GT(integer_probabilities, 0);
+  EXPECT_GT(short_thresholds, 0);
+}
+
 TEST(Forest, MalformedJsonThrowsInputErrorNamingTheFile) {
   std::vector<std::vector<float>> x;
   std::vector<int> y;
