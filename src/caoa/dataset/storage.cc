@@ -16,6 +16,7 @@
 
 #include "caoa/geometry/sampling.h"
 #include "caoa/io/json.h"
+#include "caoa/util/binary_io.h"
 #include "caoa/util/check.h"
 #include "caoa/util/random.h"
 #include "caoa/util/shuffle.h"
@@ -37,93 +38,6 @@ constexpr size_t kIndexEntryBytes = 16;
 constexpr uint32_t kMaxStringBytes = 1u << 16;
 constexpr uint32_t kAmbiguousFlag = 1u;
 constexpr const char* kManifestFormat = "caoa-completion-dataset";
-
-// FNV-1a over 64-bit words, finalised with MixBits: cheap enough (one multiply per 8 bytes) to
-// verify every record on every read, and every single-word change alters the result.
-uint64_t Checksum(const char* data, size_t size) {
-  constexpr uint64_t kPrime = 0x100000001b3ull;
-  uint64_t hash = 0xcbf29ce484222325ull ^ size;
-  size_t i = 0;
-  for (; i + 8 <= size; i += 8) {
-    uint64_t word;
-    std::memcpy(&word, data + i, 8);
-    hash = (hash ^ word) * kPrime;
-  }
-  for (; i < size; ++i) hash = (hash ^ static_cast<uint8_t>(data[i])) * kPrime;
-  return MixBits(hash);
-}
-
-// Appends little-endian fields to a byte string.
-class ByteWriter {
- public:
-  template <typename T>
-  void Put(const T& value) {
-    const size_t at = bytes_.size();
-    bytes_.resize(at + sizeof(T));
-    std::memcpy(&bytes_[at], &value, sizeof(T));
-  }
-  void PutString(const std::string& text) {
-    CAOA_CHECK_LE(text.size(), kMaxStringBytes) << "string too long for a dataset record";
-    Put<uint32_t>(static_cast<uint32_t>(text.size()));
-    bytes_ += text;
-  }
-  void PutPoints(const Points& points) {
-    const size_t at = bytes_.size();
-    bytes_.resize(at + points.size() * sizeof(Vector3f));
-    if (!points.empty()) std::memcpy(&bytes_[at], points.data(), points.size() * sizeof(Vector3f));
-  }
-  std::string& bytes() { return bytes_; }
-
- private:
-  std::string bytes_;
-};
-
-// Reads fields from a byte range; every overrun throws InputError(path, what + position).
-class ByteReader {
- public:
-  ByteReader(const char* data, size_t size, const std::string& path, std::string what)
-      : data_(data), size_(size), path_(path), what_(std::move(what)) {}
-
-  template <typename T>
-  T Get() {
-    Require(sizeof(T));
-    T value;
-    std::memcpy(&value, data_ + position_, sizeof(T));
-    position_ += sizeof(T);
-    return value;
-  }
-  std::string GetString() {
-    const uint32_t length = Get<uint32_t>();
-    if (length > kMaxStringBytes) Fail("string length " + std::to_string(length) + " too large");
-    Require(length);
-    std::string text(data_ + position_, length);
-    position_ += length;
-    return text;
-  }
-  Points GetPoints(uint32_t count) {
-    const size_t bytes = static_cast<size_t>(count) * sizeof(Vector3f);
-    Require(bytes);
-    Points points(count);
-    if (count > 0) std::memcpy(static_cast<void*>(points.data()), data_ + position_, bytes);
-    position_ += bytes;
-    return points;
-  }
-  size_t position() const { return position_; }
-  [[noreturn]] void Fail(const std::string& reason) const {
-    throw InputError(path_, what_ + ": " + reason + " (at byte " + std::to_string(position_) + ")");
-  }
-
- private:
-  void Require(size_t bytes) {
-    if (bytes > size_ - position_) Fail("truncated");
-  }
-
-  const char* data_;
-  size_t size_;
-  size_t position_ = 0;
-  std::string path_;
-  std::string what_;
-};
 
 bool IsValidDatasetName(const std::string& name) {
   if (name.empty()) return false;
@@ -147,11 +61,11 @@ std::string EncodeRecord(const CompletionSample& sample) {
   ByteWriter out;
   out.Put<uint32_t>(kRecordMagic);
   out.Put<uint32_t>(0);  // Record size, patched below.
-  out.PutString(sample.sample_id);
-  out.PutString(sample.scene_id);
-  out.PutString(sample.catid_cad);
-  out.PutString(sample.id_cad);
-  out.PutString(sample.split);
+  out.PutString(sample.sample_id, kMaxStringBytes);
+  out.PutString(sample.scene_id, kMaxStringBytes);
+  out.PutString(sample.catid_cad, kMaxStringBytes);
+  out.PutString(sample.id_cad, kMaxStringBytes);
+  out.PutString(sample.split, kMaxStringBytes);
   out.Put<int32_t>(static_cast<int32_t>(sample.symmetry));
   out.Put<int32_t>(sample.scannet_instance_id);
   out.Put<uint32_t>(sample.association_ambiguous ? kAmbiguousFlag : 0u);
@@ -165,15 +79,15 @@ std::string EncodeRecord(const CompletionSample& sample) {
   out.Put<uint32_t>(static_cast<uint32_t>(sample.object.size()));
   out.Put<uint32_t>(static_cast<uint32_t>(sample.context.size()));
   out.Put<uint32_t>(static_cast<uint32_t>(sample.target.size()));
-  out.PutPoints(sample.object);
-  out.PutPoints(sample.context);
-  out.PutPoints(sample.target);
+  out.PutArray(sample.object);
+  out.PutArray(sample.context);
+  out.PutArray(sample.target);
   std::string& bytes = out.bytes();
   const uint32_t record_bytes = static_cast<uint32_t>(bytes.size() + sizeof(uint64_t));
   CAOA_CHECK_EQ(static_cast<size_t>(record_bytes), bytes.size() + sizeof(uint64_t))
       << "record over 4 GiB";
   std::memcpy(&bytes[4], &record_bytes, sizeof(record_bytes));
-  out.Put<uint64_t>(Checksum(bytes.data(), bytes.size()));
+  out.Put<uint64_t>(WordChecksum(bytes.data(), bytes.size()));
   return std::move(out.bytes());
 }
 
@@ -185,14 +99,14 @@ CompletionSample DecodeRecord(const std::string& bytes, DatasetKind kind, const 
   std::memcpy(&stored_checksum, bytes.data() + bytes.size() - 8, 8);
   if (in.Get<uint32_t>() != kRecordMagic) in.Fail("bad record magic (wrong offset or corrupt)");
   if (in.Get<uint32_t>() != bytes.size()) in.Fail("record size disagrees with the index");
-  if (Checksum(bytes.data(), bytes.size() - 8) != stored_checksum) in.Fail("checksum mismatch");
+  if (WordChecksum(bytes.data(), bytes.size() - 8) != stored_checksum) in.Fail("checksum mismatch");
   CompletionSample sample;
   sample.kind = kind;
-  sample.sample_id = in.GetString();
-  sample.scene_id = in.GetString();
-  sample.catid_cad = in.GetString();
-  sample.id_cad = in.GetString();
-  sample.split = in.GetString();
+  sample.sample_id = in.GetString(kMaxStringBytes);
+  sample.scene_id = in.GetString(kMaxStringBytes);
+  sample.catid_cad = in.GetString(kMaxStringBytes);
+  sample.id_cad = in.GetString(kMaxStringBytes);
+  sample.split = in.GetString(kMaxStringBytes);
   const int32_t symmetry = in.Get<int32_t>();
   if (symmetry < 0 || symmetry > static_cast<int32_t>(Symmetry::kRotateInf)) {
     in.Fail("bad symmetry " + std::to_string(symmetry));
@@ -216,9 +130,9 @@ CompletionSample DecodeRecord(const std::string& bytes, DatasetKind kind, const 
       num_target != entry.num_target) {
     in.Fail("point counts disagree with the manifest");
   }
-  sample.object = in.GetPoints(num_object);
-  sample.context = in.GetPoints(num_context);
-  sample.target = in.GetPoints(num_target);
+  sample.object = in.GetArray<Vector3f>(num_object);
+  sample.context = in.GetArray<Vector3f>(num_context);
+  sample.target = in.GetArray<Vector3f>(num_target);
   if (in.position() + 8 != bytes.size()) in.Fail("unexpected bytes after the point arrays");
   if (sample.sample_id != entry.sample_id) in.Fail("sample id disagrees with the manifest");
   return sample;
@@ -283,6 +197,156 @@ bool ParseManifestName(const std::string& file_name, const std::string& name, Sh
   shard->index = static_cast<int>(*index);
   shard->count = static_cast<int>(*count);
   return true;
+}
+
+// The manifest's format and version, which decide whether the rest can be read at all.
+void CheckManifestFormat(const Json& manifest, const std::string& path) {
+  CAOA_CHECK_INPUT(manifest.is_object(), path, "expected a JSON object");
+  CAOA_CHECK_INPUT(OptionalString(manifest, "format", path, "") == kManifestFormat, path,
+                   "not a caoa dataset manifest (format != " << kManifestFormat << ")");
+  const long long version =
+      RequireInteger(RequireField(manifest, "version", path, ""), path, "version");
+  CAOA_CHECK_INPUT(
+      version == kDatasetFormatVersion, path,
+      "format version " << version << " (this build reads " << kDatasetFormatVersion << ")");
+}
+
+// The shard's description in its manifest at `path`, every field checked; the per-sample list
+// is checked against the binary file by MatchIndexToManifest.
+ShardInfo ParseShardManifest(const Json& manifest, const std::string& path) {
+  CheckManifestFormat(manifest, path);
+  ShardInfo info;
+  info.manifest_path = path;
+  try {
+    info.kind =
+        ParseDatasetKind(RequireString(RequireField(manifest, "kind", path, ""), path, "kind"));
+    info.shard =
+        ParseShard(RequireString(RequireField(manifest, "shard", path, ""), path, "shard"));
+  } catch (const InputError& error) {
+    throw InputError(path, error.reason());
+  }
+  const Json& seed = RequireField(manifest, "seed", path, "");
+  CAOA_CHECK_INPUT(seed.is_number_unsigned(), path, "seed: expected an unsigned integer");
+  info.seed = seed.get<uint64_t>();
+  const std::string binary_name =
+      RequireString(RequireField(manifest, "binary", path, ""), path, "binary");
+  CAOA_CHECK_INPUT(!binary_name.empty() && binary_name.find('/') == std::string::npos, path,
+                   "binary: expected a file name beside the manifest");
+  info.binary_path = JoinPaths(Dirname(path), binary_name);
+  info.file_bytes = RequireOffset(manifest, "file_bytes", path, "");
+  info.options_json = RequireField(manifest, "options", path, "").dump();
+  info.report_json = RequireField(manifest, "report", path, "").dump();
+  const Json& samples = RequireField(manifest, "samples", path, "");
+  CAOA_CHECK_INPUT(samples.is_array(), path, "samples: expected an array");
+  info.num_samples = samples.size();
+  CAOA_CHECK_INPUT(RequireOffset(manifest, "num_samples", path, "") == info.num_samples, path,
+                   "num_samples disagrees with the sample list");
+  return info;
+}
+
+uint64_t IndexBytes(const ShardInfo& info) { return kIndexEntryBytes * info.num_samples; }
+
+// Opens the shard's binary file read-only after checking that its size is the manifest's.
+int OpenShardBinary(const ShardInfo& info) {
+  const std::string& binary = info.binary_path;
+  CAOA_CHECK_INPUT(FileExists(binary), binary,
+                   "dataset binary file not found (manifest " << info.manifest_path << ")");
+  const uint64_t actual_bytes = FileSize(binary);
+  CAOA_CHECK_INPUT(actual_bytes == info.file_bytes, binary,
+                   "file has " << actual_bytes << " bytes, its manifest says " << info.file_bytes
+                               << " (truncated or replaced?)");
+  CAOA_CHECK_INPUT(actual_bytes >= kHeaderBytes + kFooterBytes + IndexBytes(info), binary,
+                   "file too short for " << info.num_samples << " samples");
+  const int descriptor = ::open(binary.c_str(), O_RDONLY | O_CLOEXEC);
+  CAOA_CHECK_INPUT(descriptor >= 0, binary, "cannot open: " << std::strerror(errno));
+  return descriptor;
+}
+
+// Magic, format version, byte order and dataset kind of the binary file's header.
+void CheckShardHeader(int descriptor, const ShardInfo& info) {
+  const std::string& binary = info.binary_path;
+  std::string header(kHeaderBytes, '\0');
+  ReadExactly(descriptor, 0, header.size(), header.data(), binary);
+  ByteReader header_in(header.data(), header.size(), binary, "header");
+  CAOA_CHECK_INPUT(std::memcmp(header.data(), kHeaderMagic, 8) == 0, binary,
+                   "not a caoa dataset file (bad magic)");
+  header_in.Get<uint64_t>();  // The magic, checked above.
+  const uint32_t file_version = header_in.Get<uint32_t>();
+  CAOA_CHECK_INPUT(file_version == kDatasetFormatVersion, binary,
+                   "format version " << file_version);
+  CAOA_CHECK_INPUT(header_in.Get<uint32_t>() == kByteOrderMark, binary,
+                   "written with another byte order");
+  CAOA_CHECK_INPUT(header_in.Get<uint32_t>() == static_cast<uint32_t>(info.kind), binary,
+                   "dataset kind disagrees with the manifest");
+}
+
+// The index at the end of the binary file (one offset and size per record), verified against
+// the footer behind it; `index_offset` is where the index starts (= where the records end).
+std::string ReadShardIndex(int descriptor, const ShardInfo& info, uint64_t* index_offset) {
+  const std::string& binary = info.binary_path;
+  const uint64_t index_bytes = IndexBytes(info);
+  std::string tail(index_bytes + kFooterBytes, '\0');
+  ReadExactly(descriptor, info.file_bytes - tail.size(), tail.size(), tail.data(), binary);
+  ByteReader footer(tail.data() + index_bytes, kFooterBytes, binary, "footer");
+  *index_offset = footer.Get<uint64_t>();
+  const uint64_t footer_samples = footer.Get<uint64_t>();
+  const uint64_t index_checksum = footer.Get<uint64_t>();
+  CAOA_CHECK_INPUT(std::memcmp(tail.data() + index_bytes + 24, kFooterMagic, 8) == 0, binary,
+                   "bad footer magic (truncated or corrupt)");
+  CAOA_CHECK_INPUT(
+      footer_samples == info.num_samples, binary,
+      "holds " << footer_samples << " samples, its manifest lists " << info.num_samples);
+  CAOA_CHECK_INPUT(*index_offset == info.file_bytes - tail.size(), binary, "bad index offset");
+  CAOA_CHECK_INPUT(WordChecksum(tail.data(), index_bytes) == index_checksum, binary,
+                   "index checksum mismatch (corrupt)");
+  tail.resize(index_bytes);
+  return tail;
+}
+
+// Sample `i` of the manifest's list (`where` names it in errors).
+SampleEntry ParseSampleEntry(const Json& item, const std::string& path, const std::string& where) {
+  CAOA_CHECK_INPUT(item.is_object(), path, where << ": expected an object");
+  SampleEntry entry;
+  entry.sample_id = RequireString(RequireField(item, "id", path, where), path, where + ".id");
+  entry.scene_id = OptionalString(item, "scene", path, where);
+  entry.split = OptionalString(item, "split", path, where);
+  entry.catid_cad = OptionalString(item, "catid_cad", path, where);
+  entry.id_cad = OptionalString(item, "id_cad", path, where);
+  entry.offset = RequireOffset(item, "offset", path, where);
+  entry.bytes = RequireOffset(item, "bytes", path, where);
+  entry.num_object = RequireCount(item, "object", path, where);
+  entry.num_context = RequireCount(item, "context", path, where);
+  entry.num_target = RequireCount(item, "target", path, where);
+  return entry;
+}
+
+// The manifest's samples, each checked against its index entry: the records must follow each
+// other without gap or overlap from the header up to the index.
+std::vector<SampleEntry> MatchIndexToManifest(const Json& samples, const std::string& index_bytes,
+                                              uint64_t index_offset, const ShardInfo& info,
+                                              int shard_position) {
+  const std::string& path = info.manifest_path;
+  const std::string& binary = info.binary_path;
+  ByteReader index(index_bytes.data(), index_bytes.size(), binary, "index");
+  std::vector<SampleEntry> entries;
+  uint64_t expected_offset = kHeaderBytes;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const std::string where = "samples[" + std::to_string(i) + "]";
+    SampleEntry entry = ParseSampleEntry(samples[i], path, where);
+    entry.shard = shard_position;
+    const uint64_t offset = index.Get<uint64_t>();
+    const uint64_t bytes = index.Get<uint64_t>();
+    CAOA_CHECK_INPUT(
+        offset == entry.offset && bytes == entry.bytes, binary,
+        where << " ('" << entry.sample_id << "'): index disagrees with the manifest " << path);
+    // Records are contiguous: any gap or overlap means a damaged index.
+    CAOA_CHECK_INPUT(offset == expected_offset, binary, where << ": record not contiguous");
+    expected_offset = offset + bytes;
+    CAOA_CHECK_INPUT(expected_offset <= index_offset, binary, where << ": record past the index");
+    entries.push_back(std::move(entry));
+  }
+  CAOA_CHECK_INPUT(expected_offset == index_offset, binary, "bytes between records and index");
+  return entries;
 }
 
 }  // namespace
@@ -366,7 +430,7 @@ void DatasetShardWriter::Commit(const std::string& report_json) {
   ByteWriter footer;
   footer.Put<uint64_t>(offset_);
   footer.Put<uint64_t>(entries_.size());
-  footer.Put<uint64_t>(Checksum(index.bytes().data(), index.bytes().size()));
+  footer.Put<uint64_t>(WordChecksum(index.bytes().data(), index.bytes().size()));
   for (char c : kFooterMagic) footer.Put<char>(c);
   binary_->Write(index.bytes());
   binary_->Write(footer.bytes());
@@ -500,118 +564,16 @@ DatasetReader DatasetReader::OpenShard(const std::string& manifest_path) {
 }
 
 void DatasetReader::AddShard(const std::string& manifest_path) {
-  const std::string& path = manifest_path;
-  const Json manifest = ReadJsonFile(path);
-  CAOA_CHECK_INPUT(manifest.is_object(), path, "expected a JSON object");
-  CAOA_CHECK_INPUT(OptionalString(manifest, "format", path, "") == kManifestFormat, path,
-                   "not a caoa dataset manifest (format != " << kManifestFormat << ")");
-  const long long version =
-      RequireInteger(RequireField(manifest, "version", path, ""), path, "version");
-  CAOA_CHECK_INPUT(
-      version == kDatasetFormatVersion, path,
-      "format version " << version << " (this build reads " << kDatasetFormatVersion << ")");
-  ShardInfo info;
-  info.manifest_path = path;
-  try {
-    info.kind =
-        ParseDatasetKind(RequireString(RequireField(manifest, "kind", path, ""), path, "kind"));
-    info.shard =
-        ParseShard(RequireString(RequireField(manifest, "shard", path, ""), path, "shard"));
-  } catch (const InputError& error) {
-    throw InputError(path, error.reason());
-  }
-  const Json& seed = RequireField(manifest, "seed", path, "");
-  CAOA_CHECK_INPUT(seed.is_number_unsigned(), path, "seed: expected an unsigned integer");
-  info.seed = seed.get<uint64_t>();
-  const std::string binary_name =
-      RequireString(RequireField(manifest, "binary", path, ""), path, "binary");
-  CAOA_CHECK_INPUT(!binary_name.empty() && binary_name.find('/') == std::string::npos, path,
-                   "binary: expected a file name beside the manifest");
-  info.binary_path = JoinPaths(Dirname(path), binary_name);
-  info.file_bytes = RequireOffset(manifest, "file_bytes", path, "");
-  info.options_json = RequireField(manifest, "options", path, "").dump();
-  info.report_json = RequireField(manifest, "report", path, "").dump();
-  const Json& samples = RequireField(manifest, "samples", path, "");
-  CAOA_CHECK_INPUT(samples.is_array(), path, "samples: expected an array");
-  info.num_samples = samples.size();
-  CAOA_CHECK_INPUT(RequireOffset(manifest, "num_samples", path, "") == info.num_samples, path,
-                   "num_samples disagrees with the sample list");
-
-  // The binary file: size, header, footer and index must agree with the manifest.
-  const std::string& binary = info.binary_path;
-  CAOA_CHECK_INPUT(FileExists(binary), binary,
-                   "dataset binary file not found (manifest " << path << ")");
-  const uint64_t actual_bytes = FileSize(binary);
-  CAOA_CHECK_INPUT(actual_bytes == info.file_bytes, binary,
-                   "file has " << actual_bytes << " bytes, its manifest says " << info.file_bytes
-                               << " (truncated or replaced?)");
-  const uint64_t index_bytes = kIndexEntryBytes * info.num_samples;
-  CAOA_CHECK_INPUT(actual_bytes >= kHeaderBytes + kFooterBytes + index_bytes, binary,
-                   "file too short for " << info.num_samples << " samples");
-  const int descriptor = ::open(binary.c_str(), O_RDONLY | O_CLOEXEC);
-  CAOA_CHECK_INPUT(descriptor >= 0, binary, "cannot open: " << std::strerror(errno));
+  const Json manifest = ReadJsonFile(manifest_path);
+  ShardInfo info = ParseShardManifest(manifest, manifest_path);
+  const int descriptor = OpenShardBinary(info);
   descriptors_.push_back(descriptor);  // Closed by the destructor, also when a check throws.
-
-  std::string header(kHeaderBytes, '\0');
-  ReadExactly(descriptor, 0, header.size(), header.data(), binary);
-  ByteReader header_in(header.data(), header.size(), binary, "header");
-  CAOA_CHECK_INPUT(std::memcmp(header.data(), kHeaderMagic, 8) == 0, binary,
-                   "not a caoa dataset file (bad magic)");
-  header_in.Get<uint64_t>();  // The magic, checked above.
-  const uint32_t file_version = header_in.Get<uint32_t>();
-  CAOA_CHECK_INPUT(file_version == kDatasetFormatVersion, binary,
-                   "format version " << file_version);
-  CAOA_CHECK_INPUT(header_in.Get<uint32_t>() == kByteOrderMark, binary,
-                   "written with another byte order");
-  CAOA_CHECK_INPUT(header_in.Get<uint32_t>() == static_cast<uint32_t>(info.kind), binary,
-                   "dataset kind disagrees with the manifest");
-
-  std::string tail(index_bytes + kFooterBytes, '\0');
-  ReadExactly(descriptor, actual_bytes - tail.size(), tail.size(), tail.data(), binary);
-  ByteReader footer(tail.data() + index_bytes, kFooterBytes, binary, "footer");
-  const uint64_t index_offset = footer.Get<uint64_t>();
-  const uint64_t footer_samples = footer.Get<uint64_t>();
-  const uint64_t index_checksum = footer.Get<uint64_t>();
-  CAOA_CHECK_INPUT(std::memcmp(tail.data() + index_bytes + 24, kFooterMagic, 8) == 0, binary,
-                   "bad footer magic (truncated or corrupt)");
-  CAOA_CHECK_INPUT(
-      footer_samples == info.num_samples, binary,
-      "holds " << footer_samples << " samples, its manifest lists " << info.num_samples);
-  CAOA_CHECK_INPUT(index_offset == actual_bytes - tail.size(), binary, "bad index offset");
-  CAOA_CHECK_INPUT(Checksum(tail.data(), index_bytes) == index_checksum, binary,
-                   "index checksum mismatch (corrupt)");
-
-  ByteReader index(tail.data(), index_bytes, binary, "index");
-  const int shard_position = static_cast<int>(shards_.size());
-  uint64_t expected_offset = kHeaderBytes;
-  for (size_t i = 0; i < samples.size(); ++i) {
-    const Json& item = samples[i];
-    const std::string where = "samples[" + std::to_string(i) + "]";
-    CAOA_CHECK_INPUT(item.is_object(), path, where << ": expected an object");
-    SampleEntry entry;
-    entry.sample_id = RequireString(RequireField(item, "id", path, where), path, where + ".id");
-    entry.scene_id = OptionalString(item, "scene", path, where);
-    entry.split = OptionalString(item, "split", path, where);
-    entry.catid_cad = OptionalString(item, "catid_cad", path, where);
-    entry.id_cad = OptionalString(item, "id_cad", path, where);
-    entry.shard = shard_position;
-    entry.offset = RequireOffset(item, "offset", path, where);
-    entry.bytes = RequireOffset(item, "bytes", path, where);
-    entry.num_object = RequireCount(item, "object", path, where);
-    entry.num_context = RequireCount(item, "context", path, where);
-    entry.num_target = RequireCount(item, "target", path, where);
-    const uint64_t offset = index.Get<uint64_t>();
-    const uint64_t bytes = index.Get<uint64_t>();
-    CAOA_CHECK_INPUT(
-        offset == entry.offset && bytes == entry.bytes, binary,
-        where << " ('" << entry.sample_id << "'): index disagrees with the manifest " << path);
-    // Records are contiguous: any gap or overlap means a damaged index.
-    CAOA_CHECK_INPUT(offset == expected_offset, binary, where << ": record not contiguous");
-    expected_offset = offset + bytes;
-    CAOA_CHECK_INPUT(expected_offset <= index_offset, binary, where << ": record past the index");
-    entries_.push_back(std::move(entry));
-  }
-  CAOA_CHECK_INPUT(expected_offset == index_offset, binary, "bytes between records and index");
+  CheckShardHeader(descriptor, info);
+  uint64_t index_offset = 0;
+  const std::string index = ReadShardIndex(descriptor, info, &index_offset);
+  const std::vector<SampleEntry> entries = MatchIndexToManifest(
+      manifest.at("samples"), index, index_offset, info, static_cast<int>(shards_.size()));
+  entries_.insert(entries_.end(), entries.begin(), entries.end());
   shards_.push_back(std::move(info));
 }
 

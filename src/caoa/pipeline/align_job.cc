@@ -8,33 +8,33 @@
 #include "caoa/io/json.h"
 #include "caoa/io/ply.h"
 #include "caoa/io/scan2cad.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/util/check.h"
+#include "caoa/util/enum_names.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
+#include "caoa/util/sha256.h"
 #include "caoa/util/string.h"
 #include "caoa/util/timer.h"
 
 namespace caoa {
 
+namespace {
+
+constexpr EnumName<MaskSource> kMaskSourceNames[] = {
+    {MaskSource::kGroundTruth, "gt"},
+    {MaskSource::kPredictions, "predicted"},
+    {MaskSource::kSegmenter, "segmenter"},
+};
+
+}  // namespace
+
 MaskSource ParseMaskSource(const std::string& name) {
-  if (name == "gt") return MaskSource::kGroundTruth;
-  if (name == "predicted") return MaskSource::kPredictions;
-  if (name == "segmenter") return MaskSource::kSegmenter;
-  throw InputError("--masks", "unknown mask source '" + name + "' (gt, predicted or segmenter)");
+  return ParseEnum(kMaskSourceNames, name, "--masks", "mask source");
 }
 
 const char* MaskSourceName(MaskSource source) {
-  switch (source) {
-    case MaskSource::kGroundTruth:
-      return "gt";
-    case MaskSource::kPredictions:
-      return "predicted";
-    case MaskSource::kSegmenter:
-      return "segmenter";
-  }
-  return "gt";
+  return EnumNameOr(kMaskSourceNames, source, "gt");
 }
 
 void AlignJobOptions::Check() const {
