@@ -6,7 +6,6 @@ caoa_add_library(caoa_align
     embedding_cache.cc
     point_prep.cc
     pose_eval.cc
-    training_log.cc
     torch_ops.cc
     sem_net.cc
     ocam_net.cc

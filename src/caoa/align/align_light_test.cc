@@ -166,6 +166,9 @@ TEST_F(AlignTest, OcamCheckpointResumesAndReloads) {
   options.loop.epochs = 2;
   options.loop.batch_size = 2;
   options.loop.output_dir = dir.path();
+  // The loop hands every epoch's records to the curve writer above it (resumed ones included).
+  size_t curve_records = 0;
+  options.loop.on_epoch_end = [&](const std::vector<EpochRecord>& h) { curve_records = h.size(); };
   std::vector<OcamExample> examples;
   for (int i = 0; i < 3; ++i) {
     examples.push_back(MakeSyntheticExample(GenerateCadModel("table", 20 + i), ExamplePose(), i, 0));
@@ -176,7 +179,7 @@ TEST_F(AlignTest, OcamCheckpointResumesAndReloads) {
   ASSERT_EQ(resumed.history.size(), 3u);
   EXPECT_EQ(resumed.history[2].epoch, 3);
   EXPECT_EQ(resumed.validation.count, 3);
-  EXPECT_TRUE(FileExists(dir.File("ocam_curve.png")));
+  EXPECT_EQ(curve_records, 3u);
   const std::string csv = ReadFileToString(dir.File("ocam_log.csv"));
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);  // Header + 3 epochs.
   const AlignmentNet loaded = AlignmentNet::Load(dir.File("ocam.ckpt"));

@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include "caoa/align/torch_ops.h"
+#include "caoa/nn/point_ops.h"
 #include "caoa/util/check.h"
 
 namespace caoa {
@@ -51,12 +52,18 @@ TEST(ProjectToSO3Test, BackwardMatchesFiniteDifferences) {
   EXPECT_TRUE(torch::isfinite(near_identity.grad()).all().item<bool>());
 }
 
+torch::Tensor ChamferLoss(const torch::Tensor& a, const torch::Tensor& b) {
+  return ChamferL2PerSample(a, b, ChamferKernel::kDistanceMatrix);  // OCAM's loss.
+}
+
 TEST(ChamferLossTest, MatchesBruteForceAndIsZeroOnIdenticalSets) {
   torch::manual_seed(6);
   const torch::Tensor a = torch::rand({2, 30, 3});
   const torch::Tensor b = torch::rand({2, 20, 3});
   EXPECT_LT(ChamferLoss(a, a).abs().max().item<float>(), 1e-6);
   const torch::Tensor loss = ChamferLoss(a, b);
+  // Both kernels compute the same CD-L2 (they round differently).
+  EXPECT_LT((ChamferL2PerSample(a, b) - loss).abs().max().item<float>(), 1e-5);
   for (int k = 0; k < 2; ++k) {
     double ab = 0, ba = 0;
     for (int i = 0; i < 30; ++i) ab += (b[k] - a[k][i]).pow(2).sum(1).min().item<double>();

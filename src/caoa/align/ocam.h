@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "caoa/align/pose_eval.h"
-#include "caoa/align/training_log.h"
 #include "caoa/dataset/sample.h"
 #include "caoa/geometry/pose.h"
 #include "caoa/geometry/types.h"
+#include "caoa/nn/training_log.h"
 
 namespace caoa {
 

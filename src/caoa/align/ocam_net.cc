@@ -6,6 +6,9 @@
 #include "caoa/align/ocam.h"
 #include "caoa/align/point_prep.h"
 #include "caoa/align/torch_ops.h"
+#include "caoa/nn/checkpoint.h"
+#include "caoa/nn/point_ops.h"
+#include "caoa/nn/train_loop.h"
 #include "caoa/util/check.h"
 #include "caoa/util/random.h"
 
@@ -15,24 +18,27 @@ namespace {
 
 constexpr char kOcamKind[] = "ocam";
 
-std::vector<double> OcamConfig(const OcamOptions& o) {
-  return {static_cast<double>(o.grid_resolution), o.grid_half_extent,
-          static_cast<double>(o.base_channels),   static_cast<double>(o.feature_dim),
-          static_cast<double>(o.sem_dim),         o.use_sem ? 1.0 : 0.0,
-          static_cast<double>(o.head_hidden),     static_cast<double>(o.chamfer_points)};
+// The options stored in weights and checkpoints (nn/checkpoint.h).
+NetworkOptionValues OcamOptionValues(const OcamOptions& o) {
+  NetworkOptionValues values;
+  values.ints = {{"grid_resolution", o.grid_resolution}, {"base_channels", o.base_channels},
+                 {"feature_dim", o.feature_dim},         {"sem_dim", o.sem_dim},
+                 {"use_sem", o.use_sem ? 1 : 0},         {"head_hidden", o.head_hidden},
+                 {"chamfer_points", o.chamfer_points}};
+  values.doubles = {{"grid_half_extent", static_cast<double>(o.grid_half_extent)}};
+  return values;
 }
 
-OcamOptions OcamOptionsFromConfig(const std::vector<double>& c, const std::string& path) {
-  CAOA_CHECK_INPUT(c.size() == 8, path, "bad OCAM configuration");
+OcamOptions OcamOptionsFromValues(const NetworkOptionValues& v, const std::string& path) {
   OcamOptions o;
-  o.grid_resolution = static_cast<int>(c[0]);
-  o.grid_half_extent = static_cast<float>(c[1]);
-  o.base_channels = static_cast<int>(c[2]);
-  o.feature_dim = static_cast<int>(c[3]);
-  o.sem_dim = static_cast<int>(c[4]);
-  o.use_sem = c[5] != 0.0;
-  o.head_hidden = static_cast<int>(c[6]);
-  o.chamfer_points = static_cast<int>(c[7]);
+  o.grid_resolution = static_cast<int>(v.Int("grid_resolution", path));
+  o.grid_half_extent = static_cast<float>(v.Double("grid_half_extent", path));
+  o.base_channels = static_cast<int>(v.Int("base_channels", path));
+  o.feature_dim = static_cast<int>(v.Int("feature_dim", path));
+  o.sem_dim = static_cast<int>(v.Int("sem_dim", path));
+  o.use_sem = v.Int("use_sem", path) != 0;
+  o.head_hidden = static_cast<int>(v.Int("head_hidden", path));
+  o.chamfer_points = static_cast<int>(v.Int("chamfer_points", path));
   o.Check();
   return o;
 }
@@ -84,7 +90,9 @@ LossTensors PoseLoss(const PoseTensors& predicted, const PoseTensors& truth,
   l.translation = (predicted.translation - truth.translation).abs().mean();
   l.rotation = (predicted.rotation - truth.rotation).abs().mean();
   l.scale = (predicted.scale - truth.scale).abs().mean();
-  l.chamfer = options.use_chamfer ? ChamferLoss(MovePoints(cad, predicted), object).mean()
+  l.chamfer = options.use_chamfer ? ChamferL2PerSample(MovePoints(cad, predicted), object,
+                                                       ChamferKernel::kDistanceMatrix)
+                                        .mean()
                                   : torch::zeros({});
   l.total = options.translation_weight * l.translation + options.rotation_weight * l.rotation +
             options.scale_weight * l.scale;
@@ -243,14 +251,17 @@ AlignmentNet::AlignmentNet(const AlignmentNet&) = default;
 AlignmentNet& AlignmentNet::operator=(const AlignmentNet&) = default;
 
 AlignmentNet AlignmentNet::Load(const std::string& path) {
-  AlignmentNet net(OcamOptionsFromConfig(ReadCheckpointConfig(path, kOcamKind), path));
-  LoadCheckpoint(path, *net.impl_->net, nullptr);
+  AlignmentNet net(OcamOptionsFromValues(ReadCheckpointHeader(path, kOcamKind).options, path));
+  LoadCheckpoint(path, kOcamKind, *net.impl_->net, nullptr);
   net.impl_->net->eval();
   return net;
 }
 
 void AlignmentNet::Save(const std::string& path) const {
-  SaveCheckpoint(path, kOcamKind, OcamConfig(options()), *impl_->net, nullptr, 0);
+  CheckpointHeader header;
+  header.kind = kOcamKind;
+  header.options = OcamOptionValues(options());
+  SaveCheckpoint(path, header, *impl_->net, nullptr);
 }
 
 const OcamOptions& AlignmentNet::options() const { return impl_->net->options; }
@@ -427,8 +438,9 @@ OcamTrainResult TrainOcam(const std::vector<OcamExample>& train,
                          {"share_aligned", s.share_all}};
     };
   }
-  result.history = RunTrainingLoop(options.loop, "ocam", kOcamKind, OcamConfig(options.model),
-                                   *impl.net, optimizer, hooks);
+  const TrainingRun run =
+      NamedTrainingRun(options.loop.output_dir, "ocam", kOcamKind, OcamOptionValues(options.model));
+  result.history = RunTrainingLoop(options.loop, run, *impl.net, optimizer, hooks).history;
   if (!validation.empty()) result.validation = EvaluateOcam(result.net, validation);
   return result;
 }

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "caoa/align/embedding_cache.h"
-#include "caoa/align/training_log.h"
 #include "caoa/geometry/types.h"
+#include "caoa/nn/training_log.h"
 #include "caoa/sim/cad_library.h"
 
 namespace caoa {

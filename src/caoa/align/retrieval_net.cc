@@ -9,9 +9,12 @@
 #include "caoa/align/point_prep.h"
 #include "caoa/align/retrieval.h"
 #include "caoa/align/torch_ops.h"
+#include "caoa/nn/checkpoint.h"
+#include "caoa/nn/train_loop.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/random.h"
+#include "caoa/util/string.h"
 
 namespace caoa {
 
@@ -19,21 +22,29 @@ namespace {
 
 constexpr char kRetrievalKind[] = "retrieval";
 
-std::vector<double> RetrievalConfig(const RetrievalOptions& o) {
-  std::vector<double> c = {static_cast<double>(o.num_points), static_cast<double>(o.embedding_dim),
-                           o.temperature, static_cast<double>(o.widths.size())};
-  for (int w : o.widths) c.push_back(w);
-  return c;
+// The options stored in weights and checkpoints (nn/checkpoint.h); the layer widths as
+// "64,128,256".
+NetworkOptionValues RetrievalOptionValues(const RetrievalOptions& o) {
+  NetworkOptionValues values;
+  values.ints = {{"num_points", o.num_points}, {"embedding_dim", o.embedding_dim}};
+  values.doubles = {{"temperature", static_cast<double>(o.temperature)}};
+  std::string widths;
+  for (int w : o.widths) widths += (widths.empty() ? "" : ",") + std::to_string(w);
+  values.strings = {{"widths", widths}};
+  return values;
 }
 
-RetrievalOptions RetrievalOptionsFromConfig(const std::vector<double>& c, const std::string& path) {
-  CAOA_CHECK_INPUT(c.size() >= 4 && c.size() == 4 + static_cast<size_t>(c[3]), path,
-                   "bad retrieval configuration");
+RetrievalOptions RetrievalOptionsFromValues(const NetworkOptionValues& v, const std::string& path) {
   RetrievalOptions o;
-  o.num_points = static_cast<int>(c[0]);
-  o.embedding_dim = static_cast<int>(c[1]);
-  o.temperature = static_cast<float>(c[2]);
-  o.widths.assign(c.begin() + 4, c.end());
+  o.num_points = static_cast<int>(v.Int("num_points", path));
+  o.embedding_dim = static_cast<int>(v.Int("embedding_dim", path));
+  o.temperature = static_cast<float>(v.Double("temperature", path));
+  o.widths.clear();
+  for (const std::string& width : Split(v.String("widths", path), ',')) {
+    CAOA_CHECK_INPUT(!width.empty() && width.find_first_not_of("0123456789") == std::string::npos,
+                     path, "bad retrieval layer widths '" << v.String("widths", path) << "'");
+    o.widths.push_back(std::stoi(width));
+  }
   o.Check();
   return o;
 }
@@ -97,14 +108,18 @@ DescriptorNet::DescriptorNet(const DescriptorNet&) = default;
 DescriptorNet& DescriptorNet::operator=(const DescriptorNet&) = default;
 
 DescriptorNet DescriptorNet::Load(const std::string& path) {
-  DescriptorNet net(RetrievalOptionsFromConfig(ReadCheckpointConfig(path, kRetrievalKind), path));
-  LoadCheckpoint(path, *net.impl_->net, nullptr);
+  DescriptorNet net(
+      RetrievalOptionsFromValues(ReadCheckpointHeader(path, kRetrievalKind).options, path));
+  LoadCheckpoint(path, kRetrievalKind, *net.impl_->net, nullptr);
   net.impl_->net->eval();
   return net;
 }
 
 void DescriptorNet::Save(const std::string& path) const {
-  SaveCheckpoint(path, kRetrievalKind, RetrievalConfig(options()), *impl_->net, nullptr, 0);
+  CheckpointHeader header;
+  header.kind = kRetrievalKind;
+  header.options = RetrievalOptionValues(options());
+  SaveCheckpoint(path, header, *impl_->net, nullptr);
 }
 
 const RetrievalOptions& DescriptorNet::options() const { return impl_->net->options; }
@@ -347,8 +362,9 @@ RetrievalTrainResult TrainRetrieval(const std::vector<RetrievalExample>& train,
                          {"top1_category", m.top1_category}};
     };
   }
-  result.history = RunTrainingLoop(options.loop, "retrieval", kRetrievalKind,
-                                   RetrievalConfig(options.model), *impl.net, optimizer, hooks);
+  const TrainingRun run = NamedTrainingRun(options.loop.output_dir, "retrieval", kRetrievalKind,
+                                           RetrievalOptionValues(options.model));
+  result.history = RunTrainingLoop(options.loop, run, *impl.net, optimizer, hooks).history;
   if (!validation.empty()) {
     result.validation =
         EvaluateRetrieval(result.net, BuildRetrievalIndex(result.net, library, ""), validation,

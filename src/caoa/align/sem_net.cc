@@ -6,6 +6,8 @@
 #include "caoa/align/point_prep.h"
 #include "caoa/align/sem.h"
 #include "caoa/align/torch_ops.h"
+#include "caoa/nn/checkpoint.h"
+#include "caoa/nn/train_loop.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/random.h"
@@ -16,25 +18,30 @@ namespace {
 
 constexpr char kSemKind[] = "sem";
 
-// Config vector stored in checkpoints (order is the file format).
-std::vector<double> SemConfig(const SemOptions& o) {
-  return {static_cast<double>(o.task), static_cast<double>(o.num_points),
-          static_cast<double>(o.num_patches), static_cast<double>(o.patch_size),
-          static_cast<double>(o.embedding_dim), static_cast<double>(o.num_layers),
-          static_cast<double>(o.num_heads), static_cast<double>(o.feedforward_dim)};
+// The options stored in weights and checkpoints (nn/checkpoint.h).
+NetworkOptionValues SemOptionValues(const SemOptions& o) {
+  NetworkOptionValues values;
+  values.ints = {{"task", static_cast<int64_t>(o.task)},
+                 {"num_points", o.num_points},
+                 {"num_patches", o.num_patches},
+                 {"patch_size", o.patch_size},
+                 {"embedding_dim", o.embedding_dim},
+                 {"num_layers", o.num_layers},
+                 {"num_heads", o.num_heads},
+                 {"feedforward_dim", o.feedforward_dim}};
+  return values;
 }
 
-SemOptions SemOptionsFromConfig(const std::vector<double>& c, const std::string& path) {
-  CAOA_CHECK_INPUT(c.size() == 8, path, "bad SEM configuration");
+SemOptions SemOptionsFromValues(const NetworkOptionValues& v, const std::string& path) {
   SemOptions o;
-  o.task = static_cast<SemTask>(static_cast<int>(c[0]));
-  o.num_points = static_cast<int>(c[1]);
-  o.num_patches = static_cast<int>(c[2]);
-  o.patch_size = static_cast<int>(c[3]);
-  o.embedding_dim = static_cast<int>(c[4]);
-  o.num_layers = static_cast<int>(c[5]);
-  o.num_heads = static_cast<int>(c[6]);
-  o.feedforward_dim = static_cast<int>(c[7]);
+  o.task = static_cast<SemTask>(v.Int("task", path));
+  o.num_points = static_cast<int>(v.Int("num_points", path));
+  o.num_patches = static_cast<int>(v.Int("num_patches", path));
+  o.patch_size = static_cast<int>(v.Int("patch_size", path));
+  o.embedding_dim = static_cast<int>(v.Int("embedding_dim", path));
+  o.num_layers = static_cast<int>(v.Int("num_layers", path));
+  o.num_heads = static_cast<int>(v.Int("num_heads", path));
+  o.feedforward_dim = static_cast<int>(v.Int("feedforward_dim", path));
   o.Check();
   return o;
 }
@@ -141,14 +148,17 @@ SymmetryEncoder::SymmetryEncoder(const SymmetryEncoder&) = default;
 SymmetryEncoder& SymmetryEncoder::operator=(const SymmetryEncoder&) = default;
 
 SymmetryEncoder SymmetryEncoder::Load(const std::string& path) {
-  SymmetryEncoder encoder(SemOptionsFromConfig(ReadCheckpointConfig(path, kSemKind), path));
-  LoadCheckpoint(path, *encoder.impl_->net, nullptr);
+  SymmetryEncoder encoder(SemOptionsFromValues(ReadCheckpointHeader(path, kSemKind).options, path));
+  LoadCheckpoint(path, kSemKind, *encoder.impl_->net, nullptr);
   encoder.impl_->net->eval();
   return encoder;
 }
 
 void SymmetryEncoder::Save(const std::string& path) const {
-  SaveCheckpoint(path, kSemKind, SemConfig(options()), *impl_->net, nullptr, 0);
+  CheckpointHeader header;
+  header.kind = kSemKind;
+  header.options = SemOptionValues(options());
+  SaveCheckpoint(path, header, *impl_->net, nullptr);
 }
 
 const SemOptions& SymmetryEncoder::options() const { return impl_->net->options; }
@@ -352,8 +362,9 @@ SemTrainResult TrainSem(const std::vector<SemExample>& train,
       record->metrics = {{"accuracy", m.accuracy}, {"f1", m.f1}};
     };
   }
-  result.history = RunTrainingLoop(options.loop, "sem", kSemKind, SemConfig(options.model),
-                                   *impl.net, optimizer, hooks);
+  const TrainingRun run =
+      NamedTrainingRun(options.loop.output_dir, "sem", kSemKind, SemOptionValues(options.model));
+  result.history = RunTrainingLoop(options.loop, run, *impl.net, optimizer, hooks).history;
   impl.net->eval();
   result.validation = EvaluateSem(result.encoder, validation);
   return result;

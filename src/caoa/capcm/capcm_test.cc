@@ -8,10 +8,10 @@
 #include "caoa/capcm/model.h"
 #include "caoa/capcm/model_internal.h"
 #include "caoa/capcm/network.h"
-#include "caoa/capcm/point_ops.h"
 #include "caoa/capcm/train.h"
 #include "caoa/dataset/storage.h"
 #include "caoa/geometry/chamfer.h"
+#include "caoa/nn/point_ops.h"
 #include "caoa/nn/runtime.h"
 #include "caoa/render/image.h"
 #include "caoa/testing/testing.h"
@@ -462,13 +462,15 @@ TEST_F(CapcmTest, TinyModelTrainsResumesAndIsReproducible) {
   // Loss falls over a few epochs.
   CapcmTrainOptions longer = TinyTraining(data.path(), out.File("long"));
   longer.epochs = 6;
+  std::vector<size_t> curve_calls;  // Records handed to the curve writer after each epoch.
+  longer.on_epoch_end = [&](const std::vector<EpochRecord>& h) { curve_calls.push_back(h.size()); };
   const CapcmTrainResult trained = TrainCapcm(longer);
   ASSERT_EQ(trained.history.size(), 6u);
   EXPECT_LT(trained.history.back().train_loss, 0.8 * trained.history.front().train_loss);
   EXPECT_LT(trained.history.back().val_cd_l1_x1000, trained.history.front().val_cd_l1_x1000);
   EXPECT_TRUE(std::isfinite(trained.history.back().val_cd_l2_x1000));
   EXPECT_TRUE(FileExists(out.File("long/log.csv")));
-  EXPECT_GT(ReadPng(out.File("long/curve.png")).width(), 0);
+  EXPECT_EQ(curve_calls, (std::vector<size_t>{1, 2, 3, 4, 5, 6}));
   std::printf("tiny training: loss %.4f -> %.4f, val CD-L1 x1000 %.2f -> %.2f, peak RSS %lld MB\n",
               trained.history.front().train_loss, trained.history.back().train_loss,
               trained.history.front().val_cd_l1_x1000, trained.history.back().val_cd_l1_x1000,

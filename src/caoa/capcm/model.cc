@@ -1,7 +1,6 @@
 #include "caoa/capcm/model.h"
 
 #include <algorithm>
-#include <sstream>
 
 #include "caoa/capcm/model_internal.h"
 #include "caoa/util/check.h"
@@ -12,7 +11,6 @@
 namespace caoa {
 namespace {
 
-constexpr int64_t kWeightsFormatVersion = 1;
 // Resampling seed of inference inputs: fixed, so Complete() is a function of its inputs.
 constexpr uint64_t kInputResampleSeed = 0x43415043;  // "CAPC"
 
@@ -69,28 +67,22 @@ std::vector<int*> OptionFields(CapcmNetworkOptions* o, int* decoder) {
 
 }  // namespace
 
-void WriteNetworkOptions(const CapcmNetworkOptions& options,
-                         torch::serialize::OutputArchive* archive) {
+NetworkOptionValues CapcmOptionValues(const CapcmNetworkOptions& options) {
   CapcmNetworkOptions copy = options;
   int decoder = static_cast<int>(options.decoder);
   const std::vector<int*> fields = OptionFields(&copy, &decoder);
-  for (size_t i = 0; i < fields.size(); ++i) {
-    archive->write(std::string("capcm_options/") + kOptionNames[i],
-                   c10::IValue(static_cast<int64_t>(*fields[i])));
-  }
+  NetworkOptionValues values;
+  for (size_t i = 0; i < fields.size(); ++i) values.ints[kOptionNames[i]] = *fields[i];
+  return values;
 }
 
-CapcmNetworkOptions ReadNetworkOptions(torch::serialize::InputArchive* archive,
-                                       const std::string& path) {
+CapcmNetworkOptions CapcmOptionsFromValues(const NetworkOptionValues& values,
+                                           const std::string& path) {
   CapcmNetworkOptions options;
   int decoder = 0;
   const std::vector<int*> fields = OptionFields(&options, &decoder);
   for (size_t i = 0; i < fields.size(); ++i) {
-    c10::IValue value;
-    CAOA_CHECK_INPUT(
-        archive->try_read(std::string("capcm_options/") + kOptionNames[i], value) && value.isInt(),
-        path, "not a CAPCM file: option '" << kOptionNames[i] << "' missing");
-    *fields[i] = static_cast<int>(value.toInt());
+    *fields[i] = static_cast<int>(values.Int(kOptionNames[i], path));
   }
   CAOA_CHECK_INPUT(decoder == 0 || decoder == 1, path, "unknown decoder " << decoder);
   options.decoder = static_cast<CapcmDecoder>(decoder);
@@ -107,22 +99,6 @@ bool SameNetworkOptions(const CapcmNetworkOptions& a, const CapcmNetworkOptions&
     if (*fields_a[i] != *fields_b[i]) return false;
   }
   return true;
-}
-
-void SaveArchiveAtomic(torch::serialize::OutputArchive* archive, const std::string& path) {
-  std::ostringstream stream;
-  archive->save_to(stream);
-  WriteFileAtomic(path, stream.str());
-}
-
-void LoadArchive(const std::string& path, torch::serialize::InputArchive* archive) {
-  std::istringstream stream(ReadFileToString(path));
-  try {
-    archive->load_from(stream);
-  } catch (const c10::Error& error) {
-    throw InputError(path,
-                     std::string("not a LibTorch archive: ") + error.what_without_backtrace());
-  }
 }
 
 torch::Tensor MakeInputTensor(const CapcmNetworkOptions& options,
@@ -168,32 +144,18 @@ CapcmModel CapcmModel::Create(const CapcmNetworkOptions& options, uint64_t seed)
 
 CapcmModel CapcmModel::Load(const std::string& path) {
   CAOA_CHECK_INPUT(FileExists(path), path, "CAPCM weights file not found");
-  torch::serialize::InputArchive archive;
-  LoadArchive(path, &archive);
-  c10::IValue version;
-  CAOA_CHECK_INPUT(archive.try_read("capcm_weights_version", version) && version.isInt() &&
-                       version.toInt() == kWeightsFormatVersion,
-                   path, "not a CAPCM weights file (version " << kWeightsFormatVersion << ")");
-  auto impl = std::make_unique<Impl>(ReadNetworkOptions(&archive, path));
-  torch::serialize::InputArchive net_archive;
-  try {
-    archive.read("net", net_archive);
-    impl->net->load(net_archive);
-  } catch (const c10::Error& error) {
-    throw InputError(path, std::string("bad CAPCM parameters: ") + error.what_without_backtrace());
-  }
+  auto impl = std::make_unique<Impl>(
+      CapcmOptionsFromValues(ReadCheckpointHeader(path, kCapcmKind).options, path));
+  LoadCheckpoint(path, kCapcmKind, *impl->net, nullptr);
   impl->net->eval();
   return CapcmModel(std::move(impl));
 }
 
 void CapcmModel::Save(const std::string& path) const {
-  torch::serialize::OutputArchive archive;
-  archive.write("capcm_weights_version", c10::IValue(kWeightsFormatVersion));
-  WriteNetworkOptions(options(), &archive);
-  torch::serialize::OutputArchive net_archive;
-  impl_->net->save(net_archive);
-  archive.write("net", net_archive);
-  SaveArchiveAtomic(&archive, path);
+  CheckpointHeader header;
+  header.kind = kCapcmKind;
+  header.options = CapcmOptionValues(options());
+  SaveCheckpoint(path, header, *impl_->net, nullptr);
 }
 
 const CapcmNetworkOptions& CapcmModel::options() const { return impl_->net->options(); }

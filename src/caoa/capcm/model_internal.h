@@ -8,6 +8,7 @@
 
 #include "caoa/capcm/model.h"
 #include "caoa/capcm/network.h"
+#include "caoa/nn/checkpoint.h"
 
 namespace caoa {
 
@@ -16,16 +17,14 @@ struct CapcmModel::Impl {
   CapcmNet net;
 };
 
-// Serialisation of the network options into / out of an archive (under "capcm_options/...").
-void WriteNetworkOptions(const CapcmNetworkOptions& options,
-                         torch::serialize::OutputArchive* archive);
-CapcmNetworkOptions ReadNetworkOptions(torch::serialize::InputArchive* archive,
-                                       const std::string& path);
-bool SameNetworkOptions(const CapcmNetworkOptions& a, const CapcmNetworkOptions& b);
+constexpr char kCapcmKind[] = "capcm";
 
-// Writes / reads an archive atomically through util/file.h.
-void SaveArchiveAtomic(torch::serialize::OutputArchive* archive, const std::string& path);
-void LoadArchive(const std::string& path, torch::serialize::InputArchive* archive);
+// The network options as stored in weights and checkpoints (nn/checkpoint.h), and back (throws
+// InputError naming `path` on a missing or invalid option).
+NetworkOptionValues CapcmOptionValues(const CapcmNetworkOptions& options);
+CapcmNetworkOptions CapcmOptionsFromValues(const NetworkOptionValues& values,
+                                           const std::string& path);
+bool SameNetworkOptions(const CapcmNetworkOptions& a, const CapcmNetworkOptions& b);
 
 // Network input rows (B x input_points x 4) for completion inputs; `centers` receives the
 // subtracted centre of each object's box (B x 3). Deterministic (fixed resampling seed).

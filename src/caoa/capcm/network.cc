@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "caoa/capcm/point_ops.h"
+#include "caoa/nn/point_ops.h"
 #include "caoa/util/check.h"
 
 namespace caoa {

@@ -2,20 +2,17 @@
 
 #include <sys/resource.h>
 
-#include <cerrno>
+#include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
 #include <limits>
 #include <memory>
 #include <optional>
-#include <sstream>
 
 #include "caoa/capcm/model_internal.h"
-#include "caoa/capcm/point_ops.h"
 #include "caoa/dataset/storage.h"
+#include "caoa/nn/point_ops.h"
 #include "caoa/nn/runtime.h"
-#include "caoa/render/plot.h"
+#include "caoa/nn/train_loop.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
@@ -23,13 +20,9 @@
 #include "caoa/util/random.h"
 #include "caoa/util/shuffle.h"
 #include "caoa/util/string.h"
-#include "caoa/util/timer.h"
 
 namespace caoa {
 namespace {
-
-constexpr int64_t kCheckpointFormatVersion = 1;
-constexpr int kHistoryColumns = 6;
 
 struct ValidationMetrics {
   double cd_l1_x1000 = std::numeric_limits<double>::quiet_NaN();
@@ -110,12 +103,6 @@ std::vector<std::string> DatasetNames(const std::string& names) {
   return result;
 }
 
-void SetLearningRate(torch::optim::AdamW* optimizer, double learning_rate) {
-  for (torch::optim::OptimizerParamGroup& group : optimizer->param_groups()) {
-    static_cast<torch::optim::AdamWOptions&>(group.options()).lr(learning_rate);
-  }
-}
-
 // The multi-level CD-L1 loss: coarse and fine against the target, in the normalised frame.
 torch::Tensor CompletionLoss(const CapcmOutput& output, const torch::Tensor& targets) {
   const torch::Tensor normalised_targets = output.Normalize(targets);
@@ -123,15 +110,19 @@ torch::Tensor CompletionLoss(const CapcmOutput& output, const torch::Tensor& tar
          ChamferL1Loss(output.fine, normalised_targets);
 }
 
-double TrainEpoch(const CapcmTrainOptions& options, int epoch, CapcmNet net,
-                  torch::optim::AdamW* optimizer, MixedBatches* loader) {
-  net->train();
-  size_t num_batches = loader->batches_per_epoch();
+size_t BatchesPerEpoch(const CapcmTrainOptions& options, const MixedBatches& loader) {
+  size_t num_batches = loader.batches_per_epoch();
   if (options.max_batches_per_epoch > 0) {
     num_batches = std::min<size_t>(num_batches, options.max_batches_per_epoch);
   }
-  Progress progress(StrCat("capcm epoch ", epoch, "/", options.epochs), num_batches,
-                    options.log_interval_s);
+  return num_batches;
+}
+
+// One epoch (1-based `epoch`: the loaders' seeds depend on it); returns the mean loss.
+double TrainEpoch(const CapcmTrainOptions& options, int epoch, CapcmNet net,
+                  torch::optim::AdamW* optimizer, MixedBatches* loader, Progress* progress) {
+  net->train();
+  const size_t num_batches = BatchesPerEpoch(options, *loader);
   loader->StartEpoch(epoch);
   Batch batch;
   double loss_sum = 0.0;
@@ -148,12 +139,10 @@ double TrainEpoch(const CapcmTrainOptions& options, int epoch, CapcmNet net,
         << "CAPCM training diverged: loss " << value << " in epoch " << epoch;
     loss_sum += value;
     ++done;
-    progress.Advance(1, StrCat("loss ", value));
+    progress->Advance(1, StrCat("loss ", value));
   }
   CAOA_CHECK(done > 0) << "CAPCM training: split '" << options.train_split << "' gave no batch";
-  const double mean = loss_sum / static_cast<double>(done);
-  progress.Finish(StrCat("mean loss ", mean));
-  return mean;
+  return loss_sum / static_cast<double>(done);
 }
 
 ValidationMetrics Validate(const CapcmTrainOptions& options, CapcmNet net, BatchLoader* loader) {
@@ -181,115 +170,60 @@ ValidationMetrics Validate(const CapcmTrainOptions& options, CapcmNet net, Batch
   return metrics;
 }
 
-torch::Tensor HistoryToTensor(const std::vector<CapcmEpochRecord>& history) {
-  torch::Tensor table =
-      torch::zeros({static_cast<int64_t>(history.size()), kHistoryColumns}, torch::kDouble);
-  auto rows = table.accessor<double, 2>();
-  for (size_t i = 0; i < history.size(); ++i) {
-    const CapcmEpochRecord& r = history[i];
-    const double values[kHistoryColumns] = {static_cast<double>(r.epoch),
-                                            r.learning_rate,
-                                            r.train_loss,
-                                            r.val_cd_l1_x1000,
-                                            r.val_cd_l2_x1000,
-                                            r.seconds};
-    for (int c = 0; c < kHistoryColumns; ++c) rows[i][c] = values[c];
-  }
-  return table;
+TrainLoopOptions LoopOptions(const CapcmTrainOptions& o) {
+  TrainLoopOptions loop;
+  loop.epochs = o.epochs;
+  loop.batch_size = o.batch_size;
+  loop.learning_rate = o.learning_rate;
+  loop.min_learning_rate = o.min_learning_rate;
+  loop.weight_decay = o.weight_decay;
+  loop.schedule = o.schedule == LrSchedule::kStep ? LearningRateSchedule::kStep
+                                                  : LearningRateSchedule::kCosineToLastEpoch;
+  loop.lr_step_epochs = o.lr_step_epochs;
+  loop.lr_gamma = o.lr_gamma;
+  loop.output_dir = o.out_dir;
+  loop.resume = o.resume;
+  loop.seed = o.seed;
+  loop.num_threads = o.threads;
+  loop.log_interval_s = o.log_interval_s;
+  loop.on_epoch_end = o.on_epoch_end;
+  return loop;
 }
 
-std::vector<CapcmEpochRecord> HistoryFromTensor(const torch::Tensor& table) {
-  std::vector<CapcmEpochRecord> history;
-  if (table.numel() == 0) return history;
-  const torch::Tensor contiguous = table.to(torch::kDouble).contiguous();
-  auto rows = contiguous.accessor<double, 2>();
-  for (int64_t i = 0; i < contiguous.size(0); ++i) {
-    CapcmEpochRecord r;
-    r.epoch = static_cast<int>(rows[i][0]);
-    r.learning_rate = rows[i][1];
-    r.train_loss = rows[i][2];
-    r.val_cd_l1_x1000 = rows[i][3];
-    r.val_cd_l2_x1000 = rows[i][4];
-    r.seconds = rows[i][5];
-    history.push_back(r);
-  }
-  return history;
+// checkpoint.pt and log.csv (epoch, learning_rate, train_loss, val_cd_l1_x1000, val_cd_l2_x1000,
+// seconds; empty validation cells without validation) in out_dir, the seed checked on resume.
+TrainingRun CapcmTrainingRun(const CapcmTrainOptions& options, const std::string& checkpoint) {
+  TrainingRun run;
+  run.name = "capcm";
+  run.display_name = "CAPCM";
+  run.checkpoint_path = checkpoint;
+  run.log_path = JoinPaths(options.out_dir, "log.csv");
+  run.log_format.validation_loss_column = false;
+  run.log_format.seconds_last = true;
+  run.log_format.precision = 6;
+  run.log_format.nan_as_empty = true;
+  run.header.kind = kCapcmKind;
+  run.header.options = CapcmOptionValues(options.network);
+  run.header.seed = options.seed;
+  run.other_options_advice = "use another --out";
+  return run;
 }
 
-void SaveCheckpoint(const std::string& path, const CapcmTrainOptions& options, CapcmNet net,
-                    torch::optim::AdamW* optimizer, int epoch,
-                    const std::vector<CapcmEpochRecord>& history) {
-  torch::serialize::OutputArchive archive;
-  archive.write("capcm_checkpoint_version", c10::IValue(kCheckpointFormatVersion));
-  WriteNetworkOptions(options.network, &archive);
-  archive.write("epoch", c10::IValue(static_cast<int64_t>(epoch)));
-  archive.write("seed", c10::IValue(static_cast<int64_t>(options.seed)));
-  archive.write("history", HistoryToTensor(history), /*is_buffer=*/true);
-  torch::serialize::OutputArchive net_archive, optimizer_archive;
-  net->save(net_archive);
-  optimizer->save(optimizer_archive);
-  archive.write("net", net_archive);
-  archive.write("optimizer", optimizer_archive);
-  SaveArchiveAtomic(&archive, path);
-}
+constexpr char kValL1[] = "val_cd_l1_x1000";
+constexpr char kValL2[] = "val_cd_l2_x1000";
 
-// Restores net, optimizer and history; returns the last finished epoch.
-int LoadCheckpoint(const std::string& path, const CapcmTrainOptions& options, CapcmNet net,
-                   torch::optim::AdamW* optimizer, std::vector<CapcmEpochRecord>* history) {
-  torch::serialize::InputArchive archive;
-  LoadArchive(path, &archive);
-  c10::IValue version, epoch, seed;
-  CAOA_CHECK_INPUT(archive.try_read("capcm_checkpoint_version", version) && version.isInt() &&
-                       version.toInt() == kCheckpointFormatVersion,
-                   path, "not a CAPCM checkpoint (version " << kCheckpointFormatVersion << ")");
-  CAOA_CHECK_INPUT(SameNetworkOptions(ReadNetworkOptions(&archive, path), options.network), path,
-                   "checkpoint was written with other network options; use another --out");
-  CAOA_CHECK_INPUT(archive.try_read("epoch", epoch) && epoch.isInt(), path, "no epoch");
-  CAOA_CHECK_INPUT(archive.try_read("seed", seed) && seed.isInt() &&
-                       static_cast<uint64_t>(seed.toInt()) == options.seed,
-                   path, "checkpoint was written with another --seed");
-  torch::Tensor table;
-  try {
-    archive.read("history", table, /*is_buffer=*/true);
-    torch::serialize::InputArchive net_archive, optimizer_archive;
-    archive.read("net", net_archive);
-    archive.read("optimizer", optimizer_archive);
-    net->load(net_archive);
-    optimizer->load(optimizer_archive);
-  } catch (const c10::Error& error) {
-    throw InputError(path, std::string("bad CAPCM checkpoint: ") + error.what_without_backtrace());
+CapcmEpochRecord CapcmRecord(const EpochRecord& r) {
+  CapcmEpochRecord c;
+  c.epoch = r.epoch;
+  c.learning_rate = r.learning_rate;
+  c.train_loss = r.train_loss;
+  c.val_cd_l1_x1000 = c.val_cd_l2_x1000 = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& [name, value] : r.metrics) {
+    if (name == kValL1) c.val_cd_l1_x1000 = value;
+    if (name == kValL2) c.val_cd_l2_x1000 = value;
   }
-  *history = HistoryFromTensor(table);
-  return static_cast<int>(epoch.toInt());
-}
-
-void WriteLogAndCurve(const std::string& out_dir, const std::vector<CapcmEpochRecord>& history) {
-  std::ostringstream csv;
-  csv << "epoch,learning_rate,train_loss,val_cd_l1_x1000,val_cd_l2_x1000,seconds\n";
-  LineChart chart;
-  chart.title = "CAPCM training";
-  chart.x_label = "epoch";
-  chart.y_label = "CD-L1";
-  chart.log_y = true;
-  std::vector<double> epochs, train, val;
-  // Without validation (no test samples) the validation columns stay empty, not "nan".
-  const auto value_or_empty = [](double value) {
-    return std::isnan(value) ? std::string() : StrCat(value);
-  };
-  for (const CapcmEpochRecord& r : history) {
-    csv << r.epoch << "," << r.learning_rate << "," << r.train_loss << ","
-        << value_or_empty(r.val_cd_l1_x1000) << "," << value_or_empty(r.val_cd_l2_x1000) << ","
-        << r.seconds << "\n";
-    epochs.push_back(r.epoch);
-    train.push_back(r.train_loss);
-    val.push_back(r.val_cd_l1_x1000 / 1000.0);
-  }
-  WriteFileAtomic(JoinPaths(out_dir, "log.csv"), csv.str());
-  chart.AddSeries("train loss (coarse + fine CD-L1, normalised)", epochs, train);
-  if (!history.empty() && !std::isnan(history.back().val_cd_l1_x1000)) {
-    chart.AddSeries("validation CD-L1 (dataset units)", epochs, val);
-  }
-  WritePng(JoinPaths(out_dir, "curve.png"), chart.Render());
+  c.seconds = r.seconds;
+  return c;
 }
 
 int64_t PeakRssKb() {
@@ -319,16 +253,7 @@ void CapcmTrainOptions::Check() const {
 }
 
 double CapcmLearningRate(const CapcmTrainOptions& options, int epoch) {
-  const int elapsed = std::max(0, epoch - 1);
-  double rate;
-  if (options.schedule == LrSchedule::kStep) {
-    rate = options.learning_rate * std::pow(options.lr_gamma, elapsed / options.lr_step_epochs);
-  } else {
-    const double progress = static_cast<double>(elapsed) / std::max(1, options.epochs - 1);
-    rate = options.min_learning_rate + 0.5 * (options.learning_rate - options.min_learning_rate) *
-                                           (1.0 + std::cos(M_PI * std::min(1.0, progress)));
-  }
-  return std::max(rate, options.min_learning_rate);
+  return ScheduledLearningRate(LoopOptions(options), std::max(0, epoch - 1));
 }
 
 CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
@@ -367,22 +292,6 @@ CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
       net->parameters(),
       torch::optim::AdamWOptions(options.learning_rate).weight_decay(options.weight_decay));
 
-  int last_epoch = 0;
-  if (resuming) {
-    last_epoch = LoadCheckpoint(result.checkpoint_path, options, net, &optimizer, &result.history);
-    LOG(INFO) << "resuming CAPCM training after epoch " << last_epoch << " from "
-              << result.checkpoint_path;
-    // A run killed between the two writes of its last epoch has a checkpoint one epoch behind its
-    // weights, or a fresh run's weights over an old checkpoint: the checkpoint is the truth.
-    if (last_epoch >= options.epochs) model.Save(result.weights_path);
-  } else if (FileExists(result.checkpoint_path)) {
-    // A new run over an old one: the old checkpoint must not be resumed after a kill of this run
-    // (its weights.pt would be this run's and its history the old run's).
-    CAOA_CHECK_INPUT(std::remove(result.checkpoint_path.c_str()) == 0, result.checkpoint_path,
-                     "cannot remove the old checkpoint: " << std::strerror(errno));
-  }
-  result.first_epoch_run = last_epoch + 1;
-
   std::vector<std::unique_ptr<BatchLoader>> train_loaders;
   for (const DatasetReader& reader : readers) {
     train_loaders.push_back(std::make_unique<BatchLoader>(
@@ -397,29 +306,36 @@ CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
     LOG(WARNING) << val_reader.shards().front().manifest_path << ": no test samples in split '"
                  << options.val_split << "': not evaluated (validation CD-L1 left empty)";
   }
-  for (int epoch = last_epoch + 1; epoch <= options.epochs; ++epoch) {
-    Timer timer;
-    CapcmEpochRecord record;
-    record.epoch = epoch;
-    record.learning_rate = CapcmLearningRate(options, epoch);
-    SetLearningRate(&optimizer, record.learning_rate);
-    record.train_loss = TrainEpoch(options, epoch, net, &optimizer, &train_loader);
+  TrainingHooks hooks;
+  hooks.steps_per_epoch = BatchesPerEpoch(options, train_loader);
+  hooks.train_epoch = [&](int epoch, Progress* progress) {
+    return TrainEpoch(options, epoch + 1, net, &optimizer, &train_loader, progress);
+  };
+  hooks.validate = [&](EpochRecord* record) {
     const ValidationMetrics metrics = Validate(options, net, val_loader.get());
-    record.val_cd_l1_x1000 = metrics.cd_l1_x1000;
-    record.val_cd_l2_x1000 = metrics.cd_l2_x1000;
-    record.seconds = timer.ElapsedSeconds();
-    result.history.push_back(record);
-    LOG(INFO) << "CAPCM epoch " << epoch << "/" << options.epochs << ": lr " << record.learning_rate
-              << ", train loss " << record.train_loss << ", "
+    record->metrics = {{kValL1, metrics.cd_l1_x1000}, {kValL2, metrics.cd_l2_x1000}};
+  };
+  // Weights before the checkpoint: a crash between the two leaves a checkpoint one epoch behind,
+  // never ahead.
+  hooks.after_epoch = [&](const EpochRecord& r) {
+    LOG(INFO) << "CAPCM epoch " << r.epoch << "/" << options.epochs << ": lr " << r.learning_rate
+              << ", train loss " << r.train_loss << ", "
               << (val_loader == nullptr ? std::string("val not evaluated")
-                                        : StrCat("val CD-L1 x1000 ", record.val_cd_l1_x1000,
-                                                 ", CD-L2 x1000 ", record.val_cd_l2_x1000))
-              << " (" << record.seconds << " s)";
-    // Weights first: a crash between the two leaves a checkpoint one epoch behind, never ahead.
+                                        : StrCat("val CD-L1 x1000 ", r.metrics[0].second,
+                                                 ", CD-L2 x1000 ", r.metrics[1].second))
+              << " (" << r.seconds << " s)";
     model.Save(result.weights_path);
-    SaveCheckpoint(result.checkpoint_path, options, net, &optimizer, epoch, result.history);
-    WriteLogAndCurve(options.out_dir, result.history);
-  }
+  };
+  // A run killed between the two writes of its last epoch has a checkpoint one epoch behind its
+  // weights, or a fresh run's weights over an old checkpoint: the checkpoint is the truth.
+  hooks.resumed = [&](int last_epoch) {
+    if (last_epoch >= options.epochs) model.Save(result.weights_path);
+  };
+  const TrainLoopResult loop =
+      RunTrainingLoop(LoopOptions(options), CapcmTrainingRun(options, result.checkpoint_path), *net,
+                      optimizer, hooks);
+  for (const EpochRecord& r : loop.history) result.history.push_back(CapcmRecord(r));
+  result.first_epoch_run = loop.first_epoch_run;
   result.peak_rss_kb = PeakRssKb();
   return result;
 }

@@ -1,12 +1,14 @@
 // CAPCM training: AdamW with the paper's step decay (x0.8 every 20 epochs, floor 5e-6) or cosine
 // annealing, multi-level CD-L1 loss (coarse + fine, in the network's normalised frame), per-epoch
-// validation CD-L1 / CD-L2 (x1000, in the dataset's frame), atomic checkpoints and --resume.
+// validation CD-L1 / CD-L2 (x1000, in the dataset's frame), atomic checkpoints and --resume, on
+// nn/'s training loop.
 //
 // Files in out_dir:
-//   checkpoint.pt   model + optimizer + epoch + history (written atomically every epoch)
+//   checkpoint.pt   model + optimizer + epoch + seed + history (atomically every epoch)
 //   weights.pt      the latest network for inference (CapcmModel::Load)
 //   log.csv         epoch, lr, train_loss, val_cd_l1_x1000, val_cd_l2_x1000, seconds
-//   curve.png       learning curve (render/plot.h)
+// The PNG learning curve is drawn above this layer from the records (on_epoch_end; `caoa train
+// capcm` writes curve.png with pipeline/learning_curves.h).
 #pragma once
 
 #include <cstdint>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "caoa/capcm/capcm_options.h"
+#include "caoa/nn/training_log.h"
 
 namespace caoa {
 
@@ -55,6 +58,9 @@ struct CapcmTrainOptions {
   int max_batches_per_epoch = 0;  // 0 = the whole split (smaller for smoke runs).
   int max_val_samples = 0;        // 0 = the whole validation split.
   double log_interval_s = 10.0;   // Progress lines when not on a terminal.
+  // After every epoch's files, with every record so far (metrics val_cd_l1_x1000 and
+  // val_cd_l2_x1000; NaN without validation).
+  EpochCallback on_epoch_end;
   void Check() const;             // Throws InputError.
 };
 

@@ -12,14 +12,16 @@
 #include "caoa/capcm/model.h"
 #include "caoa/dataset/storage.h"
 #include "caoa/eval/annotation_statistics.h"
+#include "caoa/exe/commands.h"
+#include "caoa/nn/checkpoint.h"
+#include "caoa/pipeline/learning_curves.h"
 #include "caoa/sim/cad_library.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
-#include "caoa/exe/commands.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/progress.h"
-#include "caoa/util/string.h"
 #include "caoa/util/random.h"
+#include "caoa/util/string.h"
 
 namespace caoa {
 
@@ -171,6 +173,7 @@ int RunTrainSem(int argc, char** argv) {
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   EnsureWritableFolder(options.loop.output_dir);
+  options.loop.on_epoch_end = LossCurveWriter(options.loop.output_dir, "sem");
   if (four_class) options.model.task = SemTask::kFourClass;
   const std::vector<CadModel> library = LoadLibrary(data.library);
   std::vector<CadModel> train_models, test_models;
@@ -206,6 +209,7 @@ int RunTrainOcam(int argc, char** argv) {
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   EnsureWritableFolder(options.loop.output_dir);
+  options.loop.on_epoch_end = LossCurveWriter(options.loop.output_dir, "ocam");
   options.loss.use_chamfer = !no_chamfer;
   const std::vector<CadModel> library = LoadLibrary(data.library);
   const AlignData split = LoadAlignData(data, library);
@@ -235,6 +239,7 @@ int RunTrainRetrieval(int argc, char** argv) {
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   data.Check();
   EnsureWritableFolder(options.loop.output_dir);
+  options.loop.on_epoch_end = LossCurveWriter(options.loop.output_dir, "retrieval");
   const std::vector<CadModel> library = LoadLibrary(data.library);
   const AlignData split = LoadAlignData(data, library);
   const std::vector<RetrievalLibraryItem> items =
@@ -332,6 +337,21 @@ int RunExportWeights(int argc, char** argv) {
   const std::string kind = ExportWeights(checkpoint, out);
   std::printf("wrote %s weights to %s (%llu bytes)\n", kind.c_str(), out.c_str(),
               static_cast<unsigned long long>(FileSize(out)));
+  return 0;
+}
+
+int RunWeightsInfo(int argc, char** argv) {
+  std::vector<std::string> files;
+  CLI::App app(
+      "Print the network kind, options, epoch and weights fingerprint of weights or "
+      "checkpoint files (equal fingerprints: the same parameters and buffers)",
+      "caoa weights-info");
+  app.add_option("files", files, "weights (.pt) or checkpoint (.ckpt, checkpoint.pt) files")
+      ->required();
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  for (const std::string& file : files) {
+    std::printf("%s", FormatWeightsInfo(file, DescribeWeightsFile(file)).c_str());
+  }
   return 0;
 }
 

@@ -31,5 +31,8 @@ int RunEvalPose(int argc, char** argv);
 // returns the kind. Throws InputError when the file is none of them.
 std::string ExportWeights(const std::string& checkpoint, const std::string& out);
 int RunExportWeights(int argc, char** argv);
+// `caoa weights-info FILE...`: kind, options, epoch and fingerprint of weights / checkpoint files
+// of any network and layout (nn/checkpoint.h DescribeWeightsFile).
+int RunWeightsInfo(int argc, char** argv);
 
 }  // namespace caoa

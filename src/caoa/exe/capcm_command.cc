@@ -9,6 +9,7 @@
 #include "caoa/capcm/train.h"
 #include "caoa/exe/commands.h"
 #include "caoa/nn/runtime.h"
+#include "caoa/pipeline/learning_curves.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 
@@ -61,6 +62,7 @@ int RunTrainCapcm(int argc, char** argv) {
   options.network.decoder = ParseCapcmDecoder(decoder);
   options.synthetic_to_scan_axes = !keep_synthetic_axes;
   options.schedule = schedule == "cosine" ? LrSchedule::kCosine : LrSchedule::kStep;
+  options.on_epoch_end = CapcmCurveWriter(options.out_dir);
   const CapcmTrainResult result = TrainCapcm(options);
   const CapcmEpochRecord& last = result.history.back();
   char validation[160];

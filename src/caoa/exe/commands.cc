@@ -61,6 +61,8 @@ const std::vector<Command>& AllCommands() {
       {"export-weights", "Weights of a SEM / OCAM / retrieval checkpoint for a models folder",
        RunExportWeights},
       {"eval-pose", "Pose error distributions of OCAM on a completion dataset", RunEvalPose},
+      {"weights-info", "Kind, options, epoch and fingerprint of weights / checkpoint files",
+       RunWeightsInfo},
   };
   return kCommands;
 }

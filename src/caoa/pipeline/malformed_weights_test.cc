@@ -17,6 +17,7 @@
 #include "caoa/align/sem.h"
 #include "caoa/align/torch_ops.h"
 #include "caoa/capcm/model.h"
+#include "caoa/nn/checkpoint.h"
 #include "caoa/segment/segment.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
@@ -63,7 +64,7 @@ std::vector<Loader> Loaders() {
   auto load_checkpoint = [](const std::string& path) {
     torch::nn::Linear module(3, 2);
     torch::optim::Adam optimizer(module->parameters());
-    LoadCheckpoint(path, *module, &optimizer);
+    LoadCheckpoint(path, "", *module, &optimizer);
   };
   return {
       {"CapcmModel::Load", [](const std::string& p) { CapcmModel::Load(p); }, "caoa/capcm.pt",
@@ -74,9 +75,8 @@ std::vector<Loader> Loaders() {
        "caoa/sem.pt"},
       {"DescriptorNet::Load", [](const std::string& p) { DescriptorNet::Load(p); },
        "caoa/retrieval.pt", "caoa/capcm.pt"},
-      {"ReadCheckpointConfig(sem)",
-       [](const std::string& p) { ReadCheckpointConfig(p, "sem"); }, "caoa/sem.pt",
-       "caoa/ocam.pt"},
+      {"ReadCheckpointHeader(sem)", [](const std::string& p) { ReadCheckpointHeader(p, "sem"); },
+       "caoa/sem.pt", "caoa/ocam.pt"},
       {"LoadCheckpoint", load_checkpoint, "caoa/retrieval.pt", "caoa/capcm.pt"},
       {"InstanceSegmenter::Load", [](const std::string& p) { InstanceSegmenter::Load(p); },
        "segmenter/segmenter.json", "caoa/retrieval.pt"},
@@ -131,6 +131,33 @@ TEST(MalformedWeights, ShippedWeightsLoad) {
     if (loader.name == "LoadCheckpoint") continue;  // Needs the matching network.
     EXPECT_NO_THROW(loader.load(ModelFile(loader.own_file))) << loader.name;
   }
+}
+
+// A shipped file (legacy layout) saved again (current layout) holds the same network: equal
+// fingerprints in `caoa weights-info`, and equal to the loaded network's own.
+TEST(MalformedWeights, ShippedWeightsSavedAgainAreTheSameNetwork) {
+  if (!FileExists(ModelFile("caoa/sem.pt"))) GTEST_SKIP() << "models/caoa not present";
+  ScopedTempDir dir;
+  const auto same = [&](const std::string& name, const auto& load) {
+    const std::string shipped = ModelFile("caoa/" + name);
+    const std::string again = dir.File(name);
+    load(shipped).Save(again);
+    const WeightsInfo before = DescribeWeightsFile(shipped);
+    const WeightsInfo after = DescribeWeightsFile(again);
+    EXPECT_EQ(after.header.layout, CheckpointLayout::kCurrent) << name;
+    EXPECT_EQ(after.header.kind, before.header.kind) << name;
+    EXPECT_EQ(after.header.options, before.header.options) << name;
+    EXPECT_EQ(after.fingerprint, before.fingerprint) << name;
+    return before.fingerprint;
+  };
+  const std::string sem =
+      same("sem.pt", [](const std::string& p) { return SymmetryEncoder::Load(p); });
+  EXPECT_EQ(sem, SymmetryEncoder::Load(ModelFile("caoa/sem.pt")).Fingerprint());
+  const std::string retrieval =
+      same("retrieval.pt", [](const std::string& p) { return DescriptorNet::Load(p); });
+  EXPECT_EQ(retrieval, DescriptorNet::Load(ModelFile("caoa/retrieval.pt")).Fingerprint());
+  same("ocam.pt", [](const std::string& p) { return AlignmentNet::Load(p); });
+  same("capcm.pt", [](const std::string& p) { return CapcmModel::Load(p); });
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "caoa/capcm/point_ops.h"
+#include "caoa/nn/point_ops.h"
 
 #include <ATen/Parallel.h>
 
@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "caoa/nn/tensor_util.h"
 #include "caoa/util/check.h"
 
 namespace caoa {
@@ -331,7 +332,25 @@ torch::Tensor GatherRows(const torch::Tensor& values, const torch::Tensor& indic
   return gathered.reshape(shape);
 }
 
-ChamferSquaredTerms ChamferSquaredDistances(const torch::Tensor& a, const torch::Tensor& b) {
+namespace {
+
+// ChamferKernel::kDistanceMatrix (the checks and arithmetic of OCAM's original loss).
+ChamferSquaredTerms DistanceMatrixTerms(const torch::Tensor& a, const torch::Tensor& b) {
+  CheckTensor(a, {-1, -1, 3}, "ChamferLoss a");
+  CheckTensor(b, {a.size(0), -1, 3}, "ChamferLoss b");
+  CAOA_CHECK(a.size(1) > 0 && b.size(1) > 0) << "Chamfer loss of an empty set";
+  // |a|^2 + |b|^2 - 2 a.b, clamped at 0 against rounding.
+  const torch::Tensor squared = (a.pow(2).sum(-1).unsqueeze(2) + b.pow(2).sum(-1).unsqueeze(1) -
+                                 2.0 * torch::bmm(a, b.transpose(1, 2)))
+                                    .clamp_min(0.0);
+  return {std::get<0>(squared.min(2)), std::get<0>(squared.min(1))};
+}
+
+}  // namespace
+
+ChamferSquaredTerms ChamferSquaredDistances(const torch::Tensor& a, const torch::Tensor& b,
+                                            ChamferKernel kernel) {
+  if (kernel == ChamferKernel::kDistanceMatrix) return DistanceMatrixTerms(a, b);
   CheckPointTensor(a, "a");
   CheckPointTensor(b, "b");
   CheckSameBatchAndType(a, "a", b, "b");
@@ -347,8 +366,9 @@ torch::Tensor ChamferL1PerSample(const torch::Tensor& a, const torch::Tensor& b)
                 terms.b_to_a.clamp_min(epsilon).sqrt().mean(1));
 }
 
-torch::Tensor ChamferL2PerSample(const torch::Tensor& a, const torch::Tensor& b) {
-  const ChamferSquaredTerms terms = ChamferSquaredDistances(a, b);
+torch::Tensor ChamferL2PerSample(const torch::Tensor& a, const torch::Tensor& b,
+                                 ChamferKernel kernel) {
+  const ChamferSquaredTerms terms = ChamferSquaredDistances(a, b, kernel);
   return terms.a_to_b.mean(1) + terms.b_to_a.mean(1);
 }
 

@@ -1,5 +1,6 @@
-// Point cloud tensor operations for CAPCM: exact nearest neighbours, k nearest neighbours,
-// farthest point sampling, gathers and the Chamfer losses with hand-written gradients.
+// Point cloud tensor operations of the networks: exact nearest neighbours, k nearest neighbours,
+// farthest point sampling, gathers and the one Chamfer kernel (CAPCM's losses and metrics, OCAM's
+// alignment loss), with hand-written gradients.
 //
 // All point tensors are CPU, float32 or float64, contiguous or not, shaped B x N x 3 (or
 // B x N x C for features). Every function validates its arguments and throws caoa::Error with the
@@ -50,14 +51,24 @@ struct ChamferSquaredTerms {
   torch::Tensor b_to_a;  // B x M.
 };
 
-// Differentiable squared nearest-neighbour distances both ways (a custom autograd function:
-// the forward runs NearestNeighbors twice, the backward scatters 2 (x - y) through the argmin).
-ChamferSquaredTerms ChamferSquaredDistances(const torch::Tensor& a, const torch::Tensor& b);
+// Two ways to the same squared nearest-neighbour distances, which round differently:
+//   kNearestNeighbor: exact differences |a - b|^2 in the blocked kernel, float32 or float64, a
+//     custom autograd function (the backward scatters 2 (x - y) through the argmin); CAPCM.
+//   kDistanceMatrix: the full B x N x M matrix |a|^2 + |b|^2 - 2 a.b (one bmm, clamped at 0),
+//     float32, LibTorch's autograd through min; for N, M up to ~2k. OCAM's loss: its trained
+//     weights were made with these numbers, so it keeps them.
+enum class ChamferKernel { kNearestNeighbor, kDistanceMatrix };
+
+// Differentiable squared nearest-neighbour distances both ways.
+ChamferSquaredTerms ChamferSquaredDistances(const torch::Tensor& a, const torch::Tensor& b,
+                                            ChamferKernel kernel = ChamferKernel::kNearestNeighbor);
 
 // Per-sample Chamfer distances (B), in the conventions of geometry/chamfer.h:
 //   CD-L1 = (mean_a sqrt(d_ab) + mean_b sqrt(d_ba)) / 2,   CD-L2 = mean_a d_ab + mean_b d_ba.
+// (CD-L2 is the paper's Eq. chamfer_loss, OCAM's loss with kDistanceMatrix.)
 torch::Tensor ChamferL1PerSample(const torch::Tensor& a, const torch::Tensor& b);
-torch::Tensor ChamferL2PerSample(const torch::Tensor& a, const torch::Tensor& b);
+torch::Tensor ChamferL2PerSample(const torch::Tensor& a, const torch::Tensor& b,
+                                 ChamferKernel kernel = ChamferKernel::kNearestNeighbor);
 // Batch means of the above (scalar tensors), the training losses.
 torch::Tensor ChamferL1Loss(const torch::Tensor& a, const torch::Tensor& b);
 torch::Tensor ChamferL2Loss(const torch::Tensor& a, const torch::Tensor& b);
