@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "caoa/geometry/knn.h"
+#include "caoa/geometry/normals.h"
 #include "caoa/io/json.h"
 #include "caoa/segment/features.h"
 #include "caoa/util/check.h"

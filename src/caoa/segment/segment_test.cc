@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 
+#include "caoa/geometry/normals.h"
 #include "caoa/io/categories.h"
 #include "caoa/io/instance_masks.h"
 #include "caoa/io/json.h"

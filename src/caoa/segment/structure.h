@@ -102,12 +102,8 @@ struct StructureResult {
   int CountObjectPoints() const;
 };
 
-// Unoriented unit normals by PCA of the `neighbors` nearest points (the normal of points without
-// enough neighbours is +Z). Deterministic.
-Points EstimateNormals(const Points& points, int neighbors = 16);
-
 // Labels the floor, walls, ceiling and the points outside the walls. `normals` as from
-// EstimateNormals (one per point). An empty input gives an empty result.
+// EstimateNormals in geometry/normals.h (one per point). An empty input gives an empty result.
 StructureResult RemoveStructure(const Points& points, const Points& normals,
                                 const StructureOptions& options);
 
