@@ -8,6 +8,6 @@ endfunction()
 
 caoa_add_benchmark(caoa_bench_geometry SOURCES bench_geometry.cc DEPS caoa_geometry)
 caoa_add_benchmark(caoa_bench_io SOURCES bench_io.cc DEPS caoa_io)
-caoa_add_benchmark(caoa_bench_align SOURCES bench_align.cc DEPS caoa_align)
+caoa_add_benchmark(caoa_bench_align SOURCES bench_align.cc DEPS caoa_align caoa_sim)
 caoa_add_benchmark(caoa_bench_capcm SOURCES bench_capcm.cc DEPS caoa_capcm)
-caoa_add_benchmark(caoa_bench_pipeline SOURCES bench_pipeline.cc DEPS caoa_pipeline)
+caoa_add_benchmark(caoa_bench_pipeline SOURCES bench_pipeline.cc DEPS caoa_pipeline caoa_sim)

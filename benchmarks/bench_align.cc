@@ -10,7 +10,7 @@
 #include "caoa/align/retrieval.h"
 #include "caoa/align/sem.h"
 #include "caoa/nn/runtime.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 #include "caoa/util/random.h"
 
 namespace caoa {

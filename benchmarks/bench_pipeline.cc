@@ -18,7 +18,7 @@
 #include "caoa/pipeline/aligner.h"
 #include "caoa/pipeline/pose_refinement.h"
 #include "caoa/pipeline/scan_objects.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 #include "caoa/util/file.h"
 
 namespace caoa {

@@ -1,10 +1,4 @@
 # One libFuzzer executable per reader; see fuzz/fuzz_common.h and docs/reliability.md.
-# The CAD library index reader lives in caoa_sim, which links Open3D: only its two sources that
-# the index reader needs are compiled here.
-add_library(caoa_fuzz_cad_library STATIC
-  ${PROJECT_SOURCE_DIR}/src/caoa/sim/cad_library.cc
-  ${PROJECT_SOURCE_DIR}/src/caoa/sim/cad_shapes.cc)
-target_link_libraries(caoa_fuzz_cad_library PUBLIC caoa_io)
 
 set(CAOA_FUZZ_TARGETS ply obj json scan2cad scannet cad_library instance_masks prediction_csv)
 foreach(target ${CAOA_FUZZ_TARGETS})
@@ -13,5 +7,4 @@ foreach(target ${CAOA_FUZZ_TARGETS})
   target_include_directories(${target}_fuzzer PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_options(${target}_fuzzer PRIVATE -fsanitize=fuzzer)
 endforeach()
-target_link_libraries(cad_library_fuzzer PRIVATE caoa_fuzz_cad_library)
 

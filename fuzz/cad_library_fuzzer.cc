@@ -1,7 +1,7 @@
-// libFuzzer target: the CAD library index `<root>/caoa_library.json` (src/caoa/sim), read by
+// libFuzzer target: the CAD library index `<root>/caoa_library.json` (src/caoa/io), read by
 // ListCadLibrary, and LoadCadModel on every entry it accepts. The root holds one real model,
 // 03001627/m0/models/model_normalized.obj (a tetrahedron), so that valid indexes can name it.
-#include "caoa/sim/cad_library.h"
+#include "caoa/io/cad_library.h"
 
 #include <sys/stat.h>
 

@@ -1,12 +1,13 @@
-# Layered libraries, lowest first: util <- geometry <- io <- eval / render / sim / nn <- dataset
-# <- capcm / align / baseline / segment <- pipeline <- exe.
+# Layered libraries, lowest first: util <- geometry <- io <- eval / render / nn <- dataset
+# <- capcm / align / baseline / segment <- pipeline <- exe. sim (the simulated worlds and the
+# synthetic datasets) builds on dataset and is used only by exe and the tests.
 # Each module folder has its own CMakeLists.txt defining caoa_<module> and its test binary.
 if(CAOA_BUILD_TESTS)
   caoa_add_library(caoa_testing SOURCES testing/testing.cc DEPS caoa_util GTest::gtest)
   target_compile_definitions(caoa_testing PUBLIC CAOA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
-foreach(module util geometry io eval render sim nn dataset capcm align baseline segment pipeline exe)
+foreach(module util geometry io eval render nn dataset sim capcm align baseline segment pipeline exe)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

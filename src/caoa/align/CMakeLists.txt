@@ -11,5 +11,5 @@ caoa_add_library(caoa_align
     sem_net.cc
     ocam_net.cc
     retrieval_net.cc
-  DEPS caoa_nn caoa_dataset)
-caoa_add_test(caoa_align_test SOURCES align_test.cc align_light_test.cc DEPS caoa_align)
+  DEPS caoa_nn caoa_dataset caoa_eval)
+caoa_add_test(caoa_align_test SOURCES align_test.cc align_light_test.cc DEPS caoa_align caoa_sim)

@@ -11,7 +11,7 @@
 #include "caoa/align/pose_eval.h"
 #include "caoa/align/retrieval.h"
 #include "caoa/align/sem.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"

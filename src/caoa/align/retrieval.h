@@ -16,7 +16,7 @@
 #include "caoa/align/embedding_cache.h"
 #include "caoa/align/training_log.h"
 #include "caoa/geometry/types.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/io/cad_library.h"
 
 namespace caoa {
 

@@ -1,8 +1,12 @@
-# The completion datasets: S2C-Completion builder, the synthetic generators, storage and viewer.
+# The completion datasets: S2C-Completion builder, storage and viewer (the synthetic generators,
+# SN-Indoor, PCN, ShapeNet-55/34, are procedural and live in sim/).
 # Globs, so that every module file (and every *_test.cc) joins the library / test binary.
 file(GLOB CAOA_DATASET_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(FILTER CAOA_DATASET_SOURCES EXCLUDE REGEX "_test\\.cc$")
 file(GLOB CAOA_DATASET_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 
-caoa_add_library(caoa_dataset SOURCES ${CAOA_DATASET_SOURCES} DEPS caoa_sim caoa_render caoa_eval)
-caoa_add_test(caoa_dataset_test SOURCES ${CAOA_DATASET_TESTS} DEPS caoa_dataset)
+caoa_add_library(caoa_dataset SOURCES ${CAOA_DATASET_SOURCES} DEPS caoa_io caoa_render)
+# s2c_builder.cc's flat-model test and log lists (eval/annotation_statistics.h).
+target_link_libraries(caoa_dataset PRIVATE caoa_eval)
+# The tests build their scans and libraries with the simulator.
+caoa_add_test(caoa_dataset_test SOURCES ${CAOA_DATASET_TESTS} DEPS caoa_dataset caoa_sim)

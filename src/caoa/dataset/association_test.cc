@@ -10,7 +10,7 @@
 #include "caoa/eval/annotation_statistics.h"
 #include "caoa/geometry/primitives.h"
 #include "caoa/geometry/sampling.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/io/cad_library.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"

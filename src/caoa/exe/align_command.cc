@@ -11,6 +11,7 @@
 #include "caoa/pipeline/box_eval.h"
 #include "caoa/segment/segment.h"
 #include "caoa/segment/sha256.h"
+#include "caoa/sim/runtime_world.h"
 #include "caoa/sim/world.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -355,7 +356,12 @@ int RunBenchmarkCommand(int argc, char** argv) {
   } else {
     LOG(WARNING) << segmenter << " not found: the predicted-mask rows are left out";
   }
-  options.run_runtime = !no_runtime;
+  options.Check();  // Before the runtime worlds are generated (minutes).
+  if (!no_runtime) {
+    for (const int count : DefaultRuntimeObjectCounts()) {
+      options.runtime_worlds.push_back({count, EnsureRuntimeWorld(options.work_dir, count)});
+    }
+  }
   options.command = "./build/caoa benchmark";
   for (int i = 1; i < argc; ++i) options.command += std::string(" ") + argv[i];
   const BenchmarkReport report = RunBenchmark(options);

@@ -12,7 +12,7 @@
 #include "caoa/capcm/model.h"
 #include "caoa/dataset/storage.h"
 #include "caoa/eval/annotation_statistics.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/io/cad_library.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/exe/commands.h"

@@ -31,7 +31,7 @@
 #include "caoa/capcm/model.h"
 #include "caoa/dataset/storage.h"
 #include "caoa/render/image.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"

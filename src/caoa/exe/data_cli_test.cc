@@ -13,7 +13,7 @@
 
 #include "caoa/exe/commands.h"
 #include "caoa/io/scan2cad.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/file.h"
 #include "caoa/util/string.h"

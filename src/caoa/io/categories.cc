@@ -3,9 +3,28 @@
 #include <map>
 #include <set>
 
+#include "caoa/util/check.h"
 #include "caoa/util/string.h"
 
 namespace caoa {
+namespace {
+
+struct NamedSynset {
+  const char* category;
+  const char* synset;
+};
+
+const std::vector<NamedSynset>& CadCategorySynsets() {
+  static const std::vector<NamedSynset> table = {
+      {"bathtub", "02808440"},      {"bookshelf", "02871439"}, {"cabinet", "02933112"},
+      {"chair", "03001627"},        {"display", "03211117"},   {"sofa", "04256520"},
+      {"table", "04379243"},        {"trashbin", "02747177"},  {"bed", "02818832"},
+      {"file_cabinet", "03337140"}, {"lamp", "03636649"},      {"box", "02801938"},
+      {"bag", "02773838"},          {"printer", "04004475"},   {"washer", "04554684"}};
+  return table;
+}
+
+}  // namespace
 
 BenchmarkClass BenchmarkClassOfSynset(const std::string& synset) {
   static const std::map<std::string, BenchmarkClass> kClasses = {
@@ -61,6 +80,21 @@ const char* SynsetOfBenchmarkClass(BenchmarkClass c) {
     case BenchmarkClass::kOther: return "";
   }
   return "";
+}
+
+std::string SynsetOfCadCategory(const std::string& category) {
+  for (const NamedSynset& entry : CadCategorySynsets()) {
+    if (category == entry.category) return entry.synset;
+  }
+  CAOA_CHECK(false) << "unknown CAD category '" << category << "'";
+  return "";  // Unreachable: the check throws.
+}
+
+std::string CadCategoryOfSynset(const std::string& synset) {
+  for (const NamedSynset& entry : CadCategorySynsets()) {
+    if (synset == entry.synset) return entry.category;
+  }
+  return BenchmarkClassName(BenchmarkClassOfSynset(synset));
 }
 
 namespace {

@@ -33,6 +33,16 @@ std::vector<BenchmarkClass> PaperTableClasses();
 // The synset of each non-"other" benchmark class ("" for kOther).
 const char* SynsetOfBenchmarkClass(BenchmarkClass benchmark_class);
 
+// The CAD categories caoa names (those of the procedural library, also given to real ShapeNet
+// models by synset): the eight benchmark classes other than "other", and the kinds of the "other"
+// group, "bed", "file_cabinet", "lamp", "box", "bag", "printer", "washer", each with its own real
+// ShapeNet synset ("box" is the basket synset 02801938, the box-like containers of the real
+// annotations). Throws caoa::Error for a name outside this list.
+std::string SynsetOfCadCategory(const std::string& category);
+// The inverse ("03001627" -> "chair"); a synset of no named category gives the name of its
+// benchmark class ("other").
+std::string CadCategoryOfSynset(const std::string& synset);
+
 // Whether a ScanNet raw instance label is a plausible annotation of a CAD model of `synset`
 // (for example "nightstand" for a table, "stool" for a chair, "trashcan" for a trash bin).
 bool LabelAgreesWithSynset(const std::string& scannet_label, const std::string& synset);

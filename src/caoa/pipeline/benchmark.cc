@@ -13,7 +13,6 @@
 #include "caoa/io/scan2cad.h"
 #include "caoa/pipeline/align_job.h"
 #include "caoa/render/plot.h"
-#include "caoa/sim/world.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
@@ -29,6 +28,10 @@ void BenchmarkRunOptions::Check() const {
   CAOA_CHECK_INPUT(DirectoryExists(models_dir), models_dir, "models folder not found");
   CAOA_CHECK_INPUT(!work_dir.empty() && !docs_dir.empty(), "--work/--docs", "required");
   CAOA_CHECK_INPUT(max_scans >= 0 && baseline_max_scans >= 0, "--max-scans", "must be >= 0");
+  for (const RuntimeWorld& world : runtime_worlds) {
+    CAOA_CHECK_INPUT(DirectoryExists(JoinPaths(world.world_dir, "scans")), world.world_dir,
+                     "runtime world: not a simulated world (no scans/ folder)");
+  }
 }
 
 namespace {
@@ -303,25 +306,13 @@ std::vector<std::string> CheckClaims(const std::vector<BenchmarkRow>& rows) {
 
 std::vector<RuntimeRow> MeasureRuntime(const BenchmarkRunOptions& options) {
   std::vector<RuntimeRow> runtime;
-  for (const int count : options.runtime_object_counts) {
-    const std::string world_dir =
-        JoinPaths(options.work_dir, "runtime_world_" + std::to_string(count));
-    if (!FileExists(JoinPaths(world_dir, "scan2cad/full_annotations.json"))) {
-      WorldOptions world = NamedWorld("val", world_dir);
-      world.name = "runtime";
-      world.num_scenes = 1;
-      world.first_scene_index = 9700 + count;
-      world.seed = 4040 + count;
-      world.room.fixed_object_count = count;
-      world.missing_instance_probability = 0.0;
-      GenerateWorld(world);
-      FinalizeWorld(world_dir);
-    }
+  for (const RuntimeWorld& world : options.runtime_worlds) {
+    const std::string& world_dir = world.world_dir;
     BenchmarkRunOptions local = options;
     local.world_dir = world_dir;
     const std::vector<std::string> scans = ListScanFolders(JoinPaths(world_dir, "scans"));
     RuntimeRow row;
-    row.objects = count;
+    row.objects = world.objects;
     const RowSpec caoa = {"caoa", AlignMethod::kCaoa, true, true};
     // Once to warm the embedding caches (library models seen for the first time), then the
     // median of three timed runs (single runs on the 2-core machine vary by up to 40%).
@@ -411,7 +402,7 @@ BenchmarkReport RunBenchmark(const BenchmarkRunOptions& options_in) {
     }
   }
   report.claims = CheckClaims(report.rows);
-  if (options.run_runtime) report.runtime = MeasureRuntime(options);
+  report.runtime = MeasureRuntime(options);
 
   // Markdown.
   std::string md = "# Benchmark on the simulated validation world\n\n";

@@ -1,7 +1,8 @@
 // `caoa benchmark`: the CAOA paper's Table 1 (alignment accuracy per class for FPFH, SHOT and the
 // CAOA ablations, with predicted and with ground-truth masks), its claims, and its Table 3
-// (runtime per scene for 7, 16 and 20 objects), regenerated on a simulated world and written as
-// Markdown, CSV and PNG charts with the paper's figures beside ours.
+// (runtime per scene for 7, 16 and 20 objects), regenerated on simulated worlds (made by sim/:
+// `caoa simulate` and sim/runtime_world.h) and written as Markdown, CSV and PNG charts with the
+// paper's figures beside ours.
 #pragma once
 
 #include <functional>
@@ -14,6 +15,12 @@
 
 namespace caoa {
 
+// One scene of the runtime table: a world folder holding one scan with `objects` annotated objects.
+struct RuntimeWorld {
+  int objects = 0;
+  std::string world_dir;
+};
+
 struct BenchmarkRunOptions {
   std::string world_dir;   // scans/, shapenet/, scan2cad/ (a `caoa simulate` world).
   std::string models_dir;  // The shipped weights plus the ablations' (models/README.md).
@@ -23,8 +30,7 @@ struct BenchmarkRunOptions {
   int max_scans = 0;           // CAOA rows: the first N scans (sorted); 0 = all.
   int baseline_max_scans = 25;  // FPFH / SHOT rows (about 1 s per object): the first N scans.
   bool run_baselines = true;
-  bool run_runtime = true;
-  std::vector<int> runtime_object_counts = {7, 16, 20};
+  std::vector<RuntimeWorld> runtime_worlds;  // The runtime table's rows; empty = no table.
   int num_threads = 0;
   // The built-in segmenter for the predicted-mask rows; unset = those rows are left out (and
   // the report says so).

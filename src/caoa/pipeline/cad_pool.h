@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "caoa/geometry/types.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/io/cad_library.h"
 
 namespace caoa {
 

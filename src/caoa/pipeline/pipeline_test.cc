@@ -25,7 +25,7 @@
 #include "caoa/render/color.h"
 #include "caoa/render/image.h"
 #include "caoa/segment/sha256.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"

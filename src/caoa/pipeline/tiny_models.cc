@@ -8,7 +8,7 @@
 #include "caoa/align/sem.h"
 #include "caoa/capcm/train.h"
 #include "caoa/dataset/storage.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/io/cad_library.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/random.h"

@@ -3,16 +3,20 @@ list(FILTER CAOA_SIM_SCANNER_SOURCES EXCLUDE REGEX "_test\\.cc$")
 file(GLOB CAOA_SIM_SCANNER_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/scanner*_test.cc)
 
 find_package(Open3D REQUIRED)
-# caoa_sim links Open3D publicly: make the imported target visible to the folders that link
-# caoa_sim (exe) without calling find_package(Open3D) themselves.
+# Make the imported target visible to the other folders that use Open3D in their .cc files
+# (baseline) without calling find_package(Open3D) themselves.
 get_target_property(CAOA_OPEN3D_GLOBAL Open3D::Open3D IMPORTED_GLOBAL)
 if(NOT CAOA_OPEN3D_GLOBAL)
   set_target_properties(Open3D::Open3D PROPERTIES IMPORTED_GLOBAL TRUE)
 endif()
 caoa_add_library(caoa_sim
-  SOURCES cad_library.cc cad_shapes.cc room.cc world.cc ${CAOA_SIM_SCANNER_SOURCES}
-  DEPS caoa_io Open3D::Open3D)
+  SOURCES cad_generator.cc cad_shapes.cc room.cc world.cc runtime_world.cc
+          ${CAOA_SIM_SCANNER_SOURCES} synthetic_dataset.cc sn_indoor.cc synthetic_builder.cc
+  DEPS caoa_dataset)
+# Only scanner_depth.cc and scanner_fusion.cc include Open3D.
+target_link_libraries(caoa_sim PRIVATE Open3D::Open3D)
 caoa_add_test(caoa_sim_test
-  SOURCES cad_library_test.cc room_test.cc world_test.cc malformed_cad_library_test.cc
-          ${CAOA_SIM_SCANNER_TESTS}
+  SOURCES cad_generator_test.cc room_test.cc world_test.cc ${CAOA_SIM_SCANNER_TESTS}
+          synthetic_dataset_test.cc sn_indoor_test.cc synthetic_builder_test.cc
+          runtime_world_test.cc
   DEPS caoa_sim caoa_eval TIMEOUT 900)

@@ -17,7 +17,7 @@
 #include <Eigen/Core>
 
 #include "caoa/geometry/pose.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 #include "caoa/sim/scanner.h"
 #include "caoa/util/random.h"
 

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "caoa/io/scannet.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 #include "caoa/sim/room.h"
 #include "caoa/sim/scanner.h"
 #include "caoa/util/shard.h"

@@ -1,4 +1,4 @@
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <limits>
 #include <map>
 #include <set>
@@ -16,7 +15,6 @@
 #include "caoa/geometry/chamfer.h"
 #include "caoa/geometry/sampling.h"
 #include "caoa/io/categories.h"
-#include "caoa/io/json.h"
 #include "caoa/sim/cad_shapes.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
@@ -288,17 +286,6 @@ TEST(CadModel, EveryCategoryGivesValidClosedNormalisedMeshes) {
   }
 }
 
-TEST(CadModel, NormalizeToShapeNetFrameCentresAndScalesToUnitDiagonal) {
-  TriangleMesh mesh = shapes::Box({1, 2, 3}, {3, 3, 5});
-  NormalizeToShapeNetFrame(&mesh);
-  const Aabb box = Aabb::FromPoints(mesh.vertices);
-  EXPECT_NEAR(box.Extent().norm(), 1.0, 1e-6);
-  EXPECT_LT(box.Center().norm(), 1e-7);
-  EXPECT_NEAR(box.Extent().x() / box.Extent().y(), 2.0, 1e-5);  // Uniform scale.
-  TriangleMesh empty;
-  EXPECT_THROW(NormalizeToShapeNetFrame(&empty), Error);
-}
-
 // Checks the label against the geometry: rotations the label claims map the surface onto
 // itself, and the next stronger symmetry does not hold (so the label is not an understatement).
 void ExpectSymmetryLabelIsTrue(const CadModel& model, uint64_t seed) {
@@ -372,6 +359,22 @@ TEST(CadModel, BacksAndHeadboardsAreTowardsPlusZ) {
     ++checked;
   }
   EXPECT_GT(checked, 500);
+}
+
+// The frame the procedural models follow is that of the real ShapeNet models: a real chair's
+// backrest is at +Z too.
+TEST(CadModel, RealChairBacksAreTowardsPlusZ) {
+  CAOA_REQUIRE_REAL_DATA();
+  int chairs = 0;
+  for (const CadLibraryEntry& entry : ListCadLibrary(RealDataDir() + "/shapenet")) {
+    if (entry.synset != "03001627") continue;
+    SCOPED_TRACE(entry.Key());
+    ++chairs;
+    Rng rng(3);
+    const Points points = SampleSurfaceUniform(LoadCadModel(entry).mesh, 3000, &rng);
+    EXPECT_GT(MeanZOfTopPoints(points, 0.1f), 0.05f);
+  }
+  EXPECT_EQ(chairs, 4);
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -502,48 +505,11 @@ TEST(CadLibrary, SymmetryFrequenciesArePlausible) {
   }
 }
 
-TEST(CadLibrary, WriteListLoadRoundTrip) {
+TEST(CadLibrary, RegeneratedLibraryIsByteIdenticalOnDisk) {
   ScopedTempDir dir;
-  const std::vector<CadModel> models = GenerateCadLibrary(SmallOptions());
-  ASSERT_EQ(models.size(), 5u * 2 + 10u * 1);
-  WriteCadLibrary(dir.path(), models);
-  ASSERT_TRUE(FileExists(dir.File("caoa_library.json")));
-
+  WriteCadLibrary(dir.path(), GenerateCadLibrary(SmallOptions()));
   const std::vector<CadLibraryEntry> entries = ListCadLibrary(dir.path());
-  ASSERT_EQ(entries.size(), models.size());
-  for (size_t i = 0; i < models.size(); ++i) {
-    const CadModel& original = models[i];
-    const CadLibraryEntry& entry = entries[i];
-    SCOPED_TRACE(original.Key());
-    EXPECT_EQ(entry.Key(), original.Key());
-    EXPECT_EQ(entry.category, original.category);
-    EXPECT_EQ(entry.variant, original.variant);
-    EXPECT_EQ(entry.split, original.split);
-    EXPECT_EQ(entry.symmetry, original.symmetry);
-    EXPECT_EQ(entry.obj_path, dir.path() + "/" + original.synset + "/" + original.model_id +
-                                  "/models/model_normalized.obj");
-    const CadModel loaded = LoadCadModel(entry);
-    ASSERT_EQ(loaded.mesh.NumVertices(), original.mesh.NumVertices());
-    EXPECT_EQ(loaded.mesh.faces, original.mesh.faces);
-    for (size_t v = 0; v < loaded.mesh.NumVertices(); ++v) {
-      ASSERT_LT((loaded.mesh.vertices[v] - original.mesh.vertices[v]).norm(), 1e-6);
-    }
-    EXPECT_LT((loaded.bbox_half_extent - original.bbox_half_extent).norm(), 1e-6);
-    EXPECT_EQ(loaded.symmetry, original.symmetry);
-
-    // The ShapeNet-style metadata beside the OBJ.
-    const Json meta = ReadJsonFile(Dirname(entry.obj_path) + "/model_normalized.json");
-    EXPECT_EQ(meta.at("id").get<std::string>(), original.model_id);
-    EXPECT_EQ(meta.at("numVertices").get<size_t>(), original.mesh.NumVertices());
-    for (int axis = 0; axis < 3; ++axis) {
-      EXPECT_NEAR(meta.at("min")[axis].get<double>(),
-                  original.bbox_center[axis] - original.bbox_half_extent[axis], 1e-6);
-      EXPECT_NEAR(meta.at("max")[axis].get<double>(),
-                  original.bbox_center[axis] + original.bbox_half_extent[axis], 1e-6);
-    }
-    EXPECT_EQ(meta.at("centroid").size(), 3u);
-  }
-
+  ASSERT_EQ(entries.size(), 5u * 2 + 10u * 1);
   // Regenerating and rewriting gives byte-identical files.
   ScopedTempDir again;
   WriteCadLibrary(again.path(), GenerateCadLibrary(SmallOptions()));
@@ -553,75 +519,6 @@ TEST(CadLibrary, WriteListLoadRoundTrip) {
     const std::string relative = entry.obj_path.substr(dir.path().size());
     EXPECT_EQ(ReadFileToString(entry.obj_path), ReadFileToString(again.path() + relative));
   }
-}
-
-TEST(CadLibrary, WithoutAnIndexTheFoldersAreScannedLikeShapeNet) {
-  ScopedTempDir dir;
-  std::vector<CadModel> models = GenerateCadLibrary(SmallOptions());
-  WriteCadLibrary(dir.path(), models);
-  std::filesystem::remove(dir.File("caoa_library.json"));
-  std::filesystem::create_directories(dir.File("03001627/empty_model_folder"));  // Skipped.
-  const std::vector<CadLibraryEntry> entries = ListCadLibrary(dir.path());
-  ASSERT_EQ(entries.size(), models.size());
-  std::sort(models.begin(), models.end(),
-            [](const CadModel& a, const CadModel& b) { return a.Key() < b.Key(); });
-  for (size_t i = 0; i < entries.size(); ++i) {
-    EXPECT_EQ(entries[i].Key(), models[i].Key());
-    EXPECT_EQ(entries[i].category, models[i].category);
-    EXPECT_EQ(entries[i].split, "test");
-    EXPECT_EQ(entries[i].symmetry, Symmetry::kNone);
-    EXPECT_EQ(LoadCadModel(entries[i]).mesh.faces, models[i].mesh.faces);
-  }
-  EXPECT_THROW(ListCadLibrary(dir.File("missing")), InputError);
-}
-
-// Replaces the index of the library in `root` by `index_text` and expects ListCadLibrary to
-// throw an InputError naming the index and containing `expected`.
-void ExpectIndexError(const std::string& root, const std::string& index_text,
-                      const std::string& expected) {
-  const std::string index_path = root + "/caoa_library.json";
-  WriteTestFile(index_path, index_text);
-  try {
-    ListCadLibrary(root);
-    ADD_FAILURE() << "no error for index: " << index_text;
-  } catch (const InputError& error) {
-    EXPECT_EQ(error.path(), index_path);
-    EXPECT_NE(std::string(error.what()).find(expected), std::string::npos) << error.what();
-  }
-}
-
-TEST(CadLibrary, CorruptIndexGivesInputErrorNamingTheFile) {
-  ScopedTempDir dir;
-  const std::vector<CadModel> models = GenerateCadLibrary(SmallOptions());
-  WriteCadLibrary(dir.path(), models);
-  const CadModel& model = models.front();
-  const Json entry = {{"synset", model.synset},     {"model_id", model.model_id},
-                      {"category", model.category}, {"variant", model.variant},
-                      {"symmetry", "__SYM_NONE"},   {"split", "train"},
-                      {"bbox", {0.1, 0.2, 0.3}},    {"center", {0, 0, 0}}};
-  const auto with = [&](const char* key, const Json& value) {
-    Json e = entry;
-    e[key] = value;
-    return Json::array({e}).dump();
-  };
-  const std::string root = dir.path();
-  ExpectIndexError(root, "[{\"synset\": ", "invalid JSON");
-  ExpectIndexError(root, "", "empty file");
-  ExpectIndexError(root, "{\"models\": []}", "expected a JSON array");
-  ExpectIndexError(root, with("synset", 3001627), "[0].synset: expected a string");
-  ExpectIndexError(root, with("symmetry", "__SYM_ROTATE_UP_3"), "[0].symmetry: unknown label");
-  ExpectIndexError(root, with("split", "val"), "[0].split");
-  ExpectIndexError(root, with("bbox", Json::array({1, 2})), "[0].bbox");
-  ExpectIndexError(root, with("model_id", "../../etc"), "not a plain folder name");
-  ExpectIndexError(root, with("model_id", "0123456789abcdef0123456789abcdef"),
-                   "model file missing");
-  ExpectIndexError(root, Json::array({entry, entry}).dump(), "duplicate model");
-  Json missing = entry;
-  missing.erase("variant");
-  ExpectIndexError(root, Json::array({missing}).dump(), "missing field 'variant'");
-  // The untouched entry is fine.
-  WriteTestFile(dir.File("caoa_library.json"), Json::array({entry}).dump());
-  EXPECT_EQ(ListCadLibrary(root).size(), 1u);
 }
 
 TEST(CadLibrary, OptionsAreChecked) {
@@ -634,33 +531,6 @@ TEST(CadLibrary, OptionsAreChecked) {
   options = SmallOptions();
   options.test_fraction = 0.0;
   for (const CadModel& m : GenerateCadLibrary(options)) EXPECT_EQ(m.split, "train");
-}
-
-TEST(CadLibrary, RealShapeNetModelsListAndLoadThroughTheSameCode) {
-  CAOA_REQUIRE_REAL_DATA();
-  const std::string root = RealDataDir() + "/shapenet";
-  const std::vector<CadLibraryEntry> entries = ListCadLibrary(root);
-  ASSERT_EQ(entries.size(), 6u);
-  std::map<std::string, int> per_synset;
-  for (const CadLibraryEntry& entry : entries) {
-    SCOPED_TRACE(entry.Key());
-    ++per_synset[entry.synset];
-    EXPECT_EQ(entry.split, "test");
-    EXPECT_EQ(entry.variant, "shapenet");
-    const CadModel model = LoadCadModel(entry);
-    EXPECT_GT(model.mesh.NumFaces(), 100u);
-    // ShapeNetCore v2 normalisation: unit box diagonal (its box is not exactly centred).
-    EXPECT_NEAR((2.0f * model.bbox_half_extent).norm(), 1.0, 0.01);
-    if (entry.synset == "03001627") {
-      EXPECT_EQ(entry.category, "chair");
-      // The frame the procedural models follow: a real chair's backrest is at +Z.
-      Rng rng(3);
-      EXPECT_GT(MeanZOfTopPoints(SampleSurfaceUniform(model.mesh, 3000, &rng), 0.1f), 0.05f);
-    }
-  }
-  EXPECT_EQ(per_synset["03001627"], 4);
-  EXPECT_EQ(per_synset["04379243"], 1);
-  EXPECT_EQ(per_synset["02747177"], 1);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "caoa/dataset/synthetic.h"
+#include "caoa/sim/synthetic_dataset.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "caoa/geometry/knn.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 #include "caoa/sim/scanner.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
@@ -30,7 +30,6 @@ const CadModel& Lamp() {
   static const CadModel model = GenerateCadModel("lamp", 4);
   return model;
 }
-
 
 float MaxOf(const std::vector<float>& values) {
   return *std::max_element(values.begin(), values.end());

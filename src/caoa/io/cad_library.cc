@@ -1,20 +1,16 @@
-#include "caoa/sim/cad_library.h"
+#include "caoa/io/cad_library.h"
 
 #include <algorithm>
-#include <cinttypes>
 #include <cmath>
-#include <cstdio>
 #include <set>
 #include <utility>
 
 #include "caoa/io/categories.h"
 #include "caoa/io/json.h"
 #include "caoa/io/obj.h"
-#include "caoa/sim/cad_shapes.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
-#include "caoa/util/random.h"
 
 namespace caoa {
 namespace {
@@ -23,24 +19,9 @@ constexpr char kIndexFileName[] = "caoa_library.json";
 constexpr char kObjFileName[] = "model_normalized.obj";
 constexpr char kMetaFileName[] = "model_normalized.json";
 
-// The categories with `models_per_large_category` models: the five most frequent real ones.
-bool IsLargeCategory(const std::string& name) {
-  static const std::set<std::string> large = {"chair", "table", "cabinet", "sofa", "bookshelf"};
-  return large.count(name) > 0;
-}
-
 std::string ModelFolder(const std::string& root, const std::string& synset,
                         const std::string& model_id) {
   return JoinPaths(JoinPaths(JoinPaths(root, synset), model_id), "models");
-}
-
-// 32 lowercase hex digits from two derived 64-bit hashes of (category, seed).
-std::string DeriveModelId(const std::string& category, uint64_t seed) {
-  const std::string tag = "caoa/cad_model_id/" + category;
-  char buffer[33];
-  std::snprintf(buffer, sizeof(buffer), "%016" PRIx64 "%016" PRIx64, DeriveSeed(seed, tag, 0),
-                DeriveSeed(seed, tag, 1));
-  return buffer;
 }
 
 // A folder name that cannot escape the library root (ids and synsets are hex / digits).
@@ -53,30 +34,6 @@ bool IsSafePathComponent(const std::string& name) {
 }
 
 Json VectorJson(const Vector3f& v) { return Json::array({v.x(), v.y(), v.z()}); }
-
-// The caoa category of a synset ("03001627" -> "chair"); for synsets outside the procedural
-// library, the benchmark class ("other").
-std::string CategoryOfSynset(const std::string& synset) {
-  for (const CadCategory& category : AllCadCategories()) {
-    if (category.synset == synset) return category.name;
-  }
-  return BenchmarkClassName(BenchmarkClassOfSynset(synset));
-}
-
-// Marks round(test_fraction * n) of the models of one category as "test": those with the
-// smallest hash of (library seed, model key), so the split is fixed per model.
-void AssignSplit(uint64_t seed, double test_fraction, std::vector<CadModel>* models) {
-  std::vector<std::pair<uint64_t, size_t>> ranked;
-  for (size_t i = 0; i < models->size(); ++i) {
-    ranked.emplace_back(DeriveSeed(seed, "caoa/cad_split/" + (*models)[i].Key()), i);
-  }
-  std::sort(ranked.begin(), ranked.end());
-  const size_t test_count =
-      static_cast<size_t>(std::llround(test_fraction * static_cast<double>(models->size())));
-  for (size_t rank = 0; rank < ranked.size(); ++rank) {
-    (*models)[ranked[rank].second].split = rank < test_count ? "test" : "train";
-  }
-}
 
 std::string RequireStringField(const Json& entry, const char* key, const std::string& path,
                                const std::string& where) {
@@ -135,7 +92,7 @@ std::vector<CadLibraryEntry> ScanShapeNetFolders(const std::string& root) {
       CadLibraryEntry entry;
       entry.synset = Basename(synset_dir);
       entry.model_id = Basename(model_dir);
-      entry.category = CategoryOfSynset(entry.synset);
+      entry.category = CadCategoryOfSynset(entry.synset);
       entry.variant = "shapenet";
       entry.split = "test";
       entry.obj_path = obj_path;
@@ -146,87 +103,6 @@ std::vector<CadLibraryEntry> ScanShapeNetFolders(const std::string& root) {
 }
 
 }  // namespace
-
-const std::vector<CadCategory>& AllCadCategories() {
-  // Median real extents (x width, y height, z depth, metres) and spreads, measured on the real
-  // S2C-Completion annotations (shared/data/real/s2c_completion/per_scene/*.json): extent =
-  // 2 * bbox * trs.scale of every aligned model, grouped by catid_cad. The spread is the robust
-  // standard deviation of log(extent) (interquartile range / 1.349), clamped to [0.05, 0.5]:
-  // a few categories mix objects of very different sizes (bathtub 0.74 / 0.88 / 0.48 unclamped,
-  // printer height 0.81, display depth 0.61, table width 0.53).
-  static const std::vector<CadCategory> categories = {
-      {"bathtub", "02808440", {0.65f, 0.35f, 0.44f}, {0.5f, 0.5f, 0.48f}},
-      {"bookshelf", "02871439", {0.88f, 1.21f, 0.32f}, {0.25f, 0.5f, 0.27f}},
-      {"cabinet", "02933112", {0.80f, 0.87f, 0.58f}, {0.34f, 0.23f, 0.27f}},
-      {"chair", "03001627", {0.53f, 0.84f, 0.56f}, {0.24f, 0.12f, 0.19f}},
-      {"display", "03211117", {0.55f, 0.45f, 0.16f}, {0.2f, 0.14f, 0.5f}},
-      {"sofa", "04256520", {1.78f, 0.77f, 0.78f}, {0.32f, 0.13f, 0.19f}},
-      {"table", "04379243", {1.18f, 0.70f, 0.68f}, {0.5f, 0.22f, 0.32f}},
-      {"trashbin", "02747177", {0.35f, 0.35f, 0.26f}, {0.28f, 0.5f, 0.23f}},
-      // The benchmark's "other" group: each kind keeps its own real ShapeNet synset. "box" is
-      // the basket synset (02801938), the box-like containers of the real annotations.
-      {"bed", "02818832", {1.46f, 1.12f, 2.10f}, {0.3f, 0.21f, 0.05f}},
-      {"file_cabinet", "03337140", {0.45f, 0.67f, 0.54f}, {0.5f, 0.36f, 0.28f}},
-      {"lamp", "03636649", {0.34f, 0.64f, 0.35f}, {0.34f, 0.24f, 0.33f}},
-      {"box", "02801938", {0.40f, 0.30f, 0.33f}, {0.27f, 0.38f, 0.25f}},
-      {"bag", "02773838", {0.35f, 0.49f, 0.28f}, {0.15f, 0.09f, 0.26f}},
-      {"printer", "04004475", {0.50f, 0.56f, 0.56f}, {0.32f, 0.5f, 0.5f}},
-      {"washer", "04554684", {0.65f, 1.05f, 0.72f}, {0.06f, 0.05f, 0.15f}},
-  };
-  return categories;
-}
-
-const CadCategory& FindCadCategory(const std::string& name) {
-  for (const CadCategory& category : AllCadCategories()) {
-    if (category.name == name) return category;
-  }
-  CAOA_CHECK(false) << "unknown CAD category '" << name << "'";
-  return AllCadCategories().front();  // Unreachable: the check throws.
-}
-
-void CadLibraryOptions::Check() const {
-  CAOA_CHECK_INPUT(models_per_large_category >= 1 && models_per_small_category >= 1,
-                   "CAD library options", "models per category must be at least 1");
-  CAOA_CHECK_INPUT(test_fraction >= 0.0 && test_fraction <= 1.0, "CAD library options",
-                   "test_fraction must be in [0, 1], got " << test_fraction);
-}
-
-CadModel GenerateCadModel(const std::string& category, uint64_t seed) {
-  const CadCategory& info = FindCadCategory(category);
-  Rng rng(DeriveSeed(seed, "caoa/cad_model/" + category));
-  cad_shapes::GeneratedShape shape = cad_shapes::GenerateShape(category, &rng);
-  CadModel model;
-  model.synset = info.synset;
-  model.model_id = DeriveModelId(category, seed);
-  model.category = category;
-  model.variant = std::move(shape.variant);
-  model.symmetry = shape.symmetry;
-  model.mesh = std::move(shape.mesh);
-  NormalizeToShapeNetFrame(&model.mesh);
-  ComputeModelBox(&model);
-  return model;
-}
-
-std::vector<CadModel> GenerateCadLibrary(const CadLibraryOptions& options) {
-  options.Check();
-  std::vector<CadModel> library;
-  std::set<std::string> keys;
-  for (const CadCategory& category : AllCadCategories()) {
-    const int count = IsLargeCategory(category.name) ? options.models_per_large_category
-                                                     : options.models_per_small_category;
-    std::vector<CadModel> models;
-    models.reserve(count);
-    for (int i = 0; i < count; ++i) {
-      const uint64_t seed = DeriveSeed(options.seed, "caoa/cad_library/" + category.name, i);
-      models.push_back(GenerateCadModel(category.name, seed));
-      CAOA_CHECK(keys.insert(models.back().Key()).second)
-          << "model id collision " << models.back().Key();
-    }
-    AssignSplit(options.seed, options.test_fraction, &models);
-    for (CadModel& model : models) library.push_back(std::move(model));
-  }
-  return library;
-}
 
 void NormalizeToShapeNetFrame(TriangleMesh* mesh) {
   CAOA_CHECK(!mesh->vertices.empty()) << "cannot normalise an empty mesh";

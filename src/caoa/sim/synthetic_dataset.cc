@@ -1,4 +1,4 @@
-#include "caoa/dataset/synthetic.h"
+#include "caoa/sim/synthetic_dataset.h"
 
 #include <algorithm>
 #include <cmath>
@@ -38,7 +38,6 @@ class SingleThreadedOpenMp {
  private:
   int previous_threads_;
 };
-
 
 DepthIntrinsics ToIntrinsics(const PinholeCamera& camera) {
   DepthIntrinsics intrinsics;
@@ -222,7 +221,6 @@ void PinholeCamera::Check() const {
   CheckOption(IsFinite(focal_px) && focal_px > 0.0, "camera focal_px", focal_px, "positive");
   CAOA_CHECK_INPUT(model_from_camera.allFinite(), "", "camera pose is not finite");
 }
-
 
 struct MeshDepthRenderer::Impl {
   SceneGeometry scene;  // The mesh as a one-instance scene for the scanner's rasteriser.

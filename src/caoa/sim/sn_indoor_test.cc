@@ -1,4 +1,4 @@
-#include "caoa/dataset/sn_indoor.h"
+#include "caoa/sim/sn_indoor.h"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@
 
 #include "caoa/geometry/knn.h"
 #include "caoa/geometry/sampling.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 #include "caoa/sim/scanner.h"
 #include "caoa/util/check.h"
 #include "caoa/util/random.h"
@@ -34,7 +34,6 @@ const CadModel& Table() {
   static const CadModel model = GenerateCadModel("table", 12);
   return model;
 }
-
 
 // Share of `reference` points with a point of `points` within `radius`.
 double Coverage(const Points& reference, const Points& points, float radius) {

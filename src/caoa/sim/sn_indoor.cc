@@ -1,4 +1,4 @@
-#include "caoa/dataset/sn_indoor.h"
+#include "caoa/sim/sn_indoor.h"
 
 #include <algorithm>
 #include <cmath>

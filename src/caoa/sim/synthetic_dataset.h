@@ -27,7 +27,7 @@
 #include "caoa/dataset/sample.h"
 #include "caoa/geometry/pose.h"
 #include "caoa/geometry/types.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/io/cad_library.h"
 #include "caoa/util/shard.h"
 
 namespace caoa {

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "caoa/sim/cad_library.h"
+#include "caoa/io/cad_library.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"

@@ -38,9 +38,9 @@
 #include <Eigen/Core>
 
 #include "caoa/dataset/sample.h"
-#include "caoa/dataset/synthetic.h"
 #include "caoa/geometry/types.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/io/cad_library.h"
+#include "caoa/sim/synthetic_dataset.h"
 #include "caoa/util/random.h"
 #include "caoa/util/shard.h"
 
