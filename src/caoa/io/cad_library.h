@@ -18,7 +18,7 @@ namespace caoa {
 
 struct CadModel {
   std::string synset;
-  std::string model_id;  // 32 lowercase hex digits, derived from (category, seed).
+  std::string model_id;  // 32 lowercase hex digits (procedural: from category and seed).
   std::string category;  // "chair", "bed", ... (see SynsetOfCadCategory in io/categories.h).
   std::string variant;   // Human-readable construction, e.g. "chair/arms/swivel/slatted".
   Symmetry symmetry = Symmetry::kNone;  // True label of a procedural model (its construction).

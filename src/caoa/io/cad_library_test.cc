@@ -6,9 +6,11 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "caoa/geometry/primitives.h"
+#include "caoa/io/categories.h"
 #include "caoa/io/json.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
@@ -42,6 +44,19 @@ std::vector<CadModel> TestModels() {
                     "test", MakeCylinderY({0, 0, 0}, 0.4f, 0.7f, 24)),
           TestModel("02818832", "0123456789abcdef0123456789abcd03", "bed", Symmetry::kRotate2,
                     "train", MakeBox({0, 0, 0}, {1.4f, 0.6f, 2.0f}))};
+}
+
+TEST(CadCategories, SynsetsAndNamesAreInverse) {
+  EXPECT_EQ(SynsetOfCadCategory("chair"), "03001627");
+  EXPECT_EQ(SynsetOfCadCategory("box"), "02801938");  // ShapeNet's basket synset.
+  for (const char* name :
+       {"bathtub", "bookshelf", "cabinet", "chair", "display", "sofa", "table", "trashbin", "bed",
+        "file_cabinet", "lamp", "box", "bag", "printer", "washer"}) {
+    EXPECT_EQ(CadCategoryOfSynset(SynsetOfCadCategory(name)), name);
+  }
+  // A synset of no named category gets its benchmark class.
+  EXPECT_EQ(CadCategoryOfSynset("03797390"), "other");  // Mug.
+  EXPECT_THROW(SynsetOfCadCategory("spaceship"), Error);
 }
 
 TEST(CadModel, NormalizeToShapeNetFrameCentresAndScalesToUnitDiagonal) {
