@@ -15,8 +15,8 @@
 
 #include "caoa/align/embedding_cache.h"
 #include "caoa/geometry/types.h"
+#include "caoa/io/cad_library.h"
 #include "caoa/nn/training_log.h"
-#include "caoa/sim/cad_library.h"
 
 namespace caoa {
 

@@ -6,8 +6,8 @@
 
 #include "caoa/dataset/storage.h"
 #include "caoa/geometry/sampling.h"
+#include "caoa/io/cad_library.h"
 #include "caoa/io/json.h"
-#include "caoa/sim/cad_library.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"

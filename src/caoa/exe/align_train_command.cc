@@ -15,7 +15,7 @@
 #include "caoa/exe/commands.h"
 #include "caoa/nn/checkpoint.h"
 #include "caoa/pipeline/learning_curves.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/io/cad_library.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"

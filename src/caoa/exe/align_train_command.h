@@ -1,5 +1,5 @@
 // `caoa train-sem`, `caoa train-ocam`, `caoa train-retrieval` and `caoa eval-pose`: training and
-// evaluation of the alignment networks on a CAD library (ShapeNet layout, sim/cad_library.h) and
+// evaluation of the alignment networks on a CAD library (ShapeNet layout, io/cad_library.h) and
 // a completion dataset (dataset/storage.h) whose samples carry scan_from_cad.
 #pragma once
 

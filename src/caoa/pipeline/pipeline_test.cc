@@ -24,7 +24,7 @@
 #include "caoa/pipeline/tiny_models.h"
 #include "caoa/render/color.h"
 #include "caoa/render/image.h"
-#include "caoa/sim/cad_library.h"
+#include "caoa/sim/cad_generator.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
