@@ -6,7 +6,5 @@ list(FILTER CAOA_DATASET_SOURCES EXCLUDE REGEX "_test\\.cc$")
 file(GLOB CAOA_DATASET_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 
 caoa_add_library(caoa_dataset SOURCES ${CAOA_DATASET_SOURCES} DEPS caoa_io caoa_render)
-# s2c_builder.cc's flat-model test and log lists (eval/annotation_statistics.h).
-target_link_libraries(caoa_dataset PRIVATE caoa_eval)
 # The tests build their scans and libraries with the simulator.
 caoa_add_test(caoa_dataset_test SOURCES ${CAOA_DATASET_TESTS} DEPS caoa_dataset caoa_sim)

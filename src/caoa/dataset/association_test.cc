@@ -7,10 +7,10 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "caoa/eval/annotation_statistics.h"
 #include "caoa/geometry/primitives.h"
 #include "caoa/geometry/sampling.h"
 #include "caoa/io/cad_library.h"
+#include "caoa/io/scan2cad.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
