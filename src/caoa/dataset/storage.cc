@@ -17,6 +17,7 @@
 #include "caoa/geometry/sampling.h"
 #include "caoa/io/json.h"
 #include "caoa/util/check.h"
+#include "caoa/util/manifest.h"
 #include "caoa/util/random.h"
 #include "caoa/util/shuffle.h"
 #include "caoa/util/string.h"
@@ -399,7 +400,7 @@ void DatasetShardWriter::Commit(const std::string& report_json) {
                        {"target", entry.num_target}});
   }
   manifest["samples"] = std::move(samples);
-  WriteJsonFile(ShardManifestPath(options_.dir, options_.name, options_.shard), manifest, 1);
+  WriteManifest(ShardManifestPath(options_.dir, options_.name, options_.shard), manifest);
   committed_ = true;
 }
 

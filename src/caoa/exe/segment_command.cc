@@ -7,129 +7,61 @@
 #include <cstdio>
 #include <string>
 
-#include "caoa/exe/align_command.h"
 #include "caoa/exe/commands.h"
-#include "caoa/io/instance_masks.h"
-#include "caoa/io/json.h"
 #include "caoa/pipeline/align_job.h"
 #include "caoa/pipeline/segment_job.h"
-#include "caoa/segment/features.h"
+#include "caoa/pipeline/shipped_models.h"
 #include "caoa/segment/segment.h"
-#include "caoa/segment/sha256.h"
-#include "caoa/util/check.h"
+#include "caoa/segment/train_job.h"
 #include "caoa/util/file.h"
-#include "caoa/util/logging.h"
+#include "caoa/util/manifest.h"
 #include "caoa/util/progress.h"
 #include "caoa/util/shard.h"
-#include "caoa/util/version.h"
 
 namespace caoa {
 namespace {
 
-Json ReportJson(const SegmenterTrainReport& report) {
-  return {{"scenes", report.scenes},
-          {"samples", report.samples},
-          {"samples_per_class", report.samples_per_class},
-          {"split_samples", report.split_samples},
-          {"split_positives", report.split_positives},
-          {"feature_seconds", report.feature_seconds},
-          {"forest_seconds", report.forest_seconds},
-          {"seconds", report.seconds},
-          {"forest_nodes", report.forest_nodes}};
-}
-
-// What `caoa simulate` wrote into <world>/world.json (seed, scene count and first index, CAD
-// split, frames: enough to simulate the world again), without its statistics table; null for a
-// world without one (real data).
-Json WorldParameters(const std::string& world_dir) {
-  const std::string path = JoinPaths(world_dir, "world.json");
-  if (!FileExists(path)) return nullptr;
-  Json parameters = ReadJsonFile(path);
-  if (parameters.is_object()) parameters.erase("statistics_markdown");
-  return parameters;
-}
-
 int RunTrainSegmenterImpl(int argc, char** argv) {
-  SegmenterTrainOptions train;
-  SegmenterEvalOptions eval;
-  std::string out_dir;
+  SegmenterTrainJobOptions job;
+  SegmenterTrainOptions& train = job.train;
+  SegmenterEvalOptions& eval = job.eval;
   int threads = 1;
   CLI::App app(
       "Train the built-in instance segmenter (random forest on cluster features) on one "
       "world and evaluate it on another",
       "caoa train segmenter");
   app.add_option("--train-world", train.world_dir,
-                 "world folder with scans/ and s2c_completion/per_scene/ (out/train)")
+                 "world folder with scans/ and s2c_completion/per_scene/ (e.g. out/train)")
       ->required();
-  app.add_option("--val-world", eval.world_dir, "world to evaluate on (out/val)")->required();
-  app.add_option("--out", out_dir, "writes segmenter.json and manifest.json here")->required();
-  app.add_option("--seed", train.seed, "forest seed (1)");
-  app.add_option("--threads", threads, "scenes and trees in parallel (1)");
-  app.add_option("--first-train-scene", train.first_scene, "skip the scenes before (0)");
+  app.add_option("--val-world", eval.world_dir, "world to evaluate on (e.g. out/val)")->required();
+  app.add_option("--out", job.out_dir, "writes segmenter.json and manifest.json here")->required();
+  app.add_option("--seed", train.seed, "forest seed");
+  app.add_option("--threads", threads, "scenes and trees in parallel");
+  app.add_option("--first-train-scene", train.first_scene, "skip the scenes before");
   app.add_option("--max-train-scenes", train.max_scenes, "(0 = all)");
-  app.add_option("--first-val-scene", eval.first_scene, "skip the scenes before (0)");
+  app.add_option("--first-val-scene", eval.first_scene, "skip the scenes before");
   app.add_option("--max-val-scenes", eval.max_scenes, "(0 = all)");
-  app.add_option("--trees", train.forest.num_trees, "(64)");
-  app.add_option("--augment", train.augment_copies, "degraded copies of each truth instance (3)");
-  app.add_option("--max-depth", train.forest.max_depth, "(14)");
-  app.add_option("--cluster-radius", train.segmenter.cluster_radius_m, "metres (0.04)");
+  app.add_option("--trees", train.forest.num_trees, "trees of the forest");
+  app.add_option("--augment", train.augment_copies, "degraded copies of each truth instance");
+  app.add_option("--max-depth", train.forest.max_depth, "depth of each tree");
+  app.add_option("--cluster-radius", train.segmenter.cluster_radius_m, "clustering radius in metres");
   bool no_split = false;
   app.add_flag("--no-split", no_split, "do not train / apply the support-split classifier");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   train.segmenter.split_supported = !no_split;
   train.num_threads = threads;
   eval.num_threads = threads;
-  // Read first, so that a malformed world.json stops the command before the training.
-  const Json train_world_parameters = WorldParameters(train.world_dir);
-  const Json val_world_parameters = WorldParameters(eval.world_dir);
-  CreateDirectories(out_dir);
-  const std::string model_path = JoinPaths(out_dir, "segmenter.json");
-
-  SegmenterTrainReport report;
-  const InstanceSegmenter segmenter = TrainSegmenter(train, &report);
-  segmenter.Save(model_path);
+  job.command = CommandLine("./build/caoa train", argc, argv);
+  const SegmenterTrainJobResult result = RunSegmenterTrainJob(job);
+  const SegmenterTrainReport& report = result.report;
   std::printf(
       "trained on %d scenes, %d clusters, in %.1f s (features %.1f s, forest %.1f s); "
       "%zu forest nodes\n",
       report.scenes, report.samples, report.seconds, report.feature_seconds, report.forest_seconds,
       report.forest_nodes);
-  const SegmentationMetrics metrics = EvaluateSegmenter(segmenter, eval);
-  std::printf("%s", metrics.Summary().c_str());
-
-  std::string command = "./build/caoa train";
-  for (int i = 0; i < argc; ++i) command += " " + std::string(argv[i]);
-  const std::string sha256 = Sha256OfFile(model_path);
-  Json manifest = {
-      {"model", "segmenter.json"},
-      {"bytes", FileSize(model_path)},
-      {"sha256", sha256},
-      {"caoa_version", CAOA_VERSION},
-      {"command", command},
-      {"function", "TrainSegmenter(SegmenterTrainOptions{world_dir='" + train.world_dir +
-                       "', first_scene=" + std::to_string(train.first_scene) + ", max_scenes=" +
-                       std::to_string(train.max_scenes) + ", seed=" + std::to_string(train.seed) +
-                       ", forest.num_trees=" + std::to_string(train.forest.num_trees) +
-                       ", forest.max_depth=" + std::to_string(train.forest.max_depth) +
-                       ", other options default}); " +
-                       "EvaluateSegmenter(segmenter, SegmenterEvalOptions{world_dir='" +
-                       eval.world_dir + "', first_scene=" + std::to_string(eval.first_scene) +
-                       ", max_scenes=" + std::to_string(eval.max_scenes) + "})"},
-      {"seed", train.seed},
-      {"threads", threads},
-      {"classifier", "random forest (Gini, bootstrap, class-balanced) on " +
-                         std::to_string(ClusterFeatureNames().size()) + " cluster shape features"},
-      {"classes", segmenter.classes()},
-      {"train",
-       {{"world", train.world_dir},
-        {"world_parameters", train_world_parameters},
-        {"report", ReportJson(report)}}},
-      {"val",
-       {{"world", eval.world_dir},
-        {"world_parameters", val_world_parameters},
-        {"metrics", ParseJsonText(metrics.ToJson(), "")}}}};
-  WriteFileAtomic(JoinPaths(out_dir, "manifest.json"), manifest.dump(1) + "\n");
-  std::printf("model: %s (%llu bytes, sha256 %s)\n", model_path.c_str(),
-              static_cast<unsigned long long>(FileSize(model_path)), sha256.c_str());
+  std::printf("%s", result.metrics.Summary().c_str());
+  std::printf("model: %s (%llu bytes, sha256 %s)\n", result.model_path.c_str(),
+              static_cast<unsigned long long>(FileSize(result.model_path)), result.sha256.c_str());
   return 0;
 }
 
@@ -178,9 +110,9 @@ int RunEvalSegmenter(int argc, char** argv) {
   app.add_option("--segmenter", model, "model (the shipped one by default)");
   app.add_option("--world", eval.world_dir, "world folder with scans/ and s2c_completion/")
       ->required();
-  app.add_option("--first-scene", eval.first_scene, "skip the scenes before (0)");
+  app.add_option("--first-scene", eval.first_scene, "skip the scenes before");
   app.add_option("--max-scenes", eval.max_scenes, "(0 = all)");
-  app.add_option("--threads", eval.num_threads, "scenes in parallel (1)");
+  app.add_option("--threads", eval.num_threads, "scenes in parallel");
   app.add_option("--output-json", output_json, "write the metrics as JSON here");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   const InstanceSegmenter segmenter = InstanceSegmenter::Load(model);

@@ -12,6 +12,7 @@
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
+#include "caoa/util/manifest.h"
 #include "caoa/util/progress.h"
 #include "caoa/util/string.h"
 #include "caoa/util/timer.h"
@@ -386,7 +387,7 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
   aligner.SaveCaches();
   report.seconds = timer.ElapsedSeconds();
   report.summary_path = SummaryPath(options);
-  WriteJsonFile(report.summary_path, Json{{"method", AlignMethodName(options.aligner.method)},
+  WriteManifest(report.summary_path, Json{{"method", AlignMethodName(options.aligner.method)},
                                           {"masks", MaskSourceName(options.masks)},
                                           {"completion", options.aligner.use_completion},
                                           {"context", options.aligner.use_context},

@@ -10,6 +10,7 @@
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
+#include "caoa/util/manifest.h"
 #include "caoa/util/progress.h"
 #include "caoa/util/string.h"
 
@@ -89,7 +90,7 @@ SegmentJobReport RunSegmentJob(const SegmentJobOptions& options) {
   report.scans = static_cast<int>(mine.size());
   Json per_scan = Json::array();
   const auto write_summary = [&] {
-    WriteJsonFile(report.summary_path, Json{{"segmenter", options.segmenter},
+    WriteManifest(report.summary_path, Json{{"segmenter", options.segmenter},
                                             {"segmenter_sha256", sha256},
                                             {"shard", options.shard.ToString()},
                                             {"scans", per_scan},

@@ -7,10 +7,12 @@
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
+#include "caoa/util/manifest.h"
 #include "caoa/util/random.h"
 #include "caoa/util/shard.h"
 #include "caoa/util/shuffle.h"
 #include "caoa/util/string.h"
+#include "caoa/util/version.h"
 
 namespace caoa {
 namespace {
@@ -121,6 +123,25 @@ TEST(Random, NormalHasRightMoments) {
   const double mean = sum / n;
   EXPECT_NEAR(mean, 1.0, 0.02);
   EXPECT_NEAR(std::sqrt(sum_sq / n - mean * mean), 2.0, 0.02);
+}
+
+// A manifest records the command that made it and is written in one layout: one space per level,
+// keys sorted, numbers as nlohmann writes them, a final newline.
+TEST(Manifest, CommandLineProvenanceAndLayout) {
+  const char* argv[] = {"segmenter", "--trees", "4"};
+  EXPECT_EQ(CommandLine("./build/caoa train", 3, argv), "./build/caoa train segmenter --trees 4");
+  EXPECT_EQ(CommandLine("./build/caoa benchmark", 0, argv), "./build/caoa benchmark");
+  nlohmann::json manifest = ManifestProvenance("caoa x");
+  EXPECT_EQ(manifest["caoa_version"], CAOA_VERSION);
+  manifest["bytes"] = 12;
+  manifest["ratio"] = 0.25;
+  manifest["list"] = {1, 2};
+  ScopedTempDir dir;
+  WriteManifest(dir.File("manifest.json"), manifest);
+  EXPECT_EQ(ReadFileToString(dir.File("manifest.json")),
+            std::string("{\n \"bytes\": 12,\n \"caoa_version\": \"") + CAOA_VERSION +
+                "\",\n \"command\": \"caoa x\",\n \"list\": [\n  1,\n  2\n ],\n"
+                " \"ratio\": 0.25\n}\n");
 }
 
 TEST(File, AtomicWriterCommitsOrLeavesNothing) {
