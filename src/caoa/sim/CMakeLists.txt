@@ -10,7 +10,7 @@ if(NOT CAOA_OPEN3D_GLOBAL)
   set_target_properties(Open3D::Open3D PROPERTIES IMPORTED_GLOBAL TRUE)
 endif()
 caoa_add_library(caoa_sim
-  SOURCES cad_library.cc cad_shapes.cc room.cc world.cc ${CAOA_SIM_SCANNER_SOURCES}
+  SOURCES cad_library.cc cad_shapes.cc room.cc world.cc demo_world.cc ${CAOA_SIM_SCANNER_SOURCES}
   DEPS caoa_io Open3D::Open3D)
 caoa_add_test(caoa_sim_test
   SOURCES cad_library_test.cc room_test.cc world_test.cc malformed_cad_library_test.cc
