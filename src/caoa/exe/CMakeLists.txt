@@ -1,14 +1,10 @@
 # Command implementations (each RunX parses options, then calls a library function).
 caoa_add_library(caoa_exe_lib
-  SOURCES commands.cc eval_command.cc simulate_command.cc pictures.cc dataset_command.cc
+  SOURCES commands.cc eval_command.cc simulate_command.cc dataset_command.cc
           dataset_synthetic_command.cc align_train_command.cc capcm_command.cc align_command.cc
           segment_command.cc
-  DEPS caoa_eval caoa_sim caoa_render caoa_dataset caoa_align caoa_capcm caoa_nn caoa_pipeline
-       caoa_segment CLI11::CLI11)
-# `caoa align` and `caoa demo` find the shipped weights here unless told otherwise.
-target_compile_definitions(caoa_exe_lib PRIVATE
-  CAOA_DEFAULT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models/caoa"
-  CAOA_DEFAULT_SEGMENTER="${PROJECT_SOURCE_DIR}/models/segmenter/segmenter.json")
+  DEPS caoa_eval caoa_sim caoa_simulate caoa_render caoa_dataset caoa_align caoa_capcm caoa_nn
+       caoa_pipeline caoa_segment CLI11::CLI11)
 
 add_executable(caoa caoa.cc)
 target_link_libraries(caoa PRIVATE caoa_exe_lib)

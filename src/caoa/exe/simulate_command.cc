@@ -1,93 +1,42 @@
-#include "caoa/exe/simulate_command.h"
-
+// `caoa simulate`: option parsing and printing only; the work is in caoa/sim/simulate_job.h.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <string>
 
-#include "caoa/eval/annotation_statistics.h"
 #include "caoa/exe/commands.h"
-#include "caoa/exe/pictures.h"
-#include "caoa/io/json.h"
-#include "caoa/util/check.h"
-#include "caoa/util/file.h"
-#include "caoa/util/logging.h"
+#include "caoa/sim/simulate_job.h"
+#include "caoa/util/shard.h"
 
 namespace caoa {
 
 namespace {
 
-bool AllScenesPresent(const WorldOptions& world) {
-  for (int k = 0; k < world.num_scenes; ++k) {
-    char name[64];
-    std::snprintf(name, sizeof(name), "s2c_completion/per_scene/s2c_v2_completion_scene%04d_00.json",
-                  world.first_scene_index + k);
-    if (!FileExists(JoinPaths(world.out_dir, name))) return false;
-  }
-  return true;
-}
-
-void WriteWorldManifest(const SimulateCommandOptions& options, const std::string& statistics) {
-  const WorldOptions& w = options.world;
-  Json json = {{"name", w.name},
-               {"seed", w.seed},
-               {"num_scenes", w.num_scenes},
-               {"first_scene_index", w.first_scene_index},
-               {"cad_split", w.cad_split},
-               {"library_seed", w.library.seed},
-               {"models_per_large_category", w.library.models_per_large_category},
-               {"models_per_small_category", w.library.models_per_small_category},
-               {"scan_frames", w.scan.num_frames},
-               {"tsdf_voxel_m", w.scan.tsdf_voxel_m},
-               {"missing_instance_probability", w.missing_instance_probability},
-               {"statistics_markdown", statistics}};
-  WriteJsonFile(JoinPaths(w.out_dir, "world.json"), json, 1);
-}
-
-}  // namespace
-
-int RunSimulateJob(const SimulateCommandOptions& options) {
-  // The real annotation is read before the simulation, so that a wrong --compare-real stops the
-  // command at once rather than after the world is generated.
-  AnnotationStatistics real_stats;
-  const bool have_real = !options.compare_real.empty();
-  if (have_real) {
-    CAOA_CHECK_INPUT(DirectoryExists(options.compare_real), options.compare_real,
-                     "--compare-real: folder not found");
-    real_stats = ComputeAnnotationStatistics(ReadS2cFolder(options.compare_real));
-    CAOA_CHECK_INPUT(real_stats.num_scans > 0, options.compare_real,
-                     "--compare-real: no per-scene JSON file in the folder");
-  }
-  const std::vector<SceneSummary> summaries = GenerateWorld(options.world);
+void PrintReport(const SimulateJobOptions& options, const SimulateJobReport& report) {
   double seconds = 0;
-  for (const SceneSummary& s : summaries) {
+  for (const SceneSummary& s : report.scenes) {
     seconds += s.seconds;
     std::printf("%s  %-22s %2d annotated / %2d placed objects, %6d vertices, %.1f s\n",
                 s.scene_id.c_str(), s.room_type.c_str(), s.annotated_objects, s.placed_objects,
                 s.vertices, s.seconds);
   }
-  if (!summaries.empty()) {
-    std::printf("simulated %zu scenes in %.1f s (%.2f s per scene)\n", summaries.size(), seconds,
-                seconds / summaries.size());
+  if (!report.scenes.empty()) {
+    std::printf("simulated %zu scenes in %.1f s (%.2f s per scene)\n", report.scenes.size(),
+                seconds, seconds / report.scenes.size());
   }
-  if (options.pictures > 0) {
-    WriteWorldPictures(options.world, summaries, options.pictures);
-  }
-  if (!AllScenesPresent(options.world)) {
+  for (const std::string& path : report.pictures) std::printf("wrote %s\n", path.c_str());
+  if (!report.finalized) {
     std::printf("shard %s done; run the remaining shards, then any shard again (or --resume) to "
                 "finalise the annotations\n", options.world.shard.ToString().c_str());
-    return 0;
+    return;
   }
-  const int scans = FinalizeWorld(options.world.out_dir);
-  const std::vector<ScanAnnotation> simulated =
-      ReadS2cFolder(JoinPaths(options.world.out_dir, "s2c_completion/per_scene"));
-  const AnnotationStatistics sim_stats = ComputeAnnotationStatistics(simulated);
-  const std::string table = FormatStatisticsComparison(sim_stats, have_real ? &real_stats : nullptr);
-  std::printf("\nwrote %d scans to %s\n\n%s", scans, options.world.out_dir.c_str(), table.c_str());
-  WriteWorldManifest(options, table);
-  return 0;
+  std::printf("\nwrote %d scans to %s\n\n%s", report.scans, options.world.out_dir.c_str(),
+              report.statistics.c_str());
 }
 
+}  // namespace
+
 int RunSimulate(int argc, char** argv) {
-  SimulateCommandOptions options;
+  SimulateJobOptions options;
   std::string world_name, shard = "0/1", out;
   int scenes = 0, first_index = -1, frames = 0, objects = -1;
   long long seed = -1;
@@ -123,7 +72,9 @@ int RunSimulate(int argc, char** argv) {
   if (objects >= 0) options.world.room.fixed_object_count = objects;
   options.world.shard = ParseShard(shard);
   options.world.resume = resume;
-  return RunSimulateJob(options);
+  const SimulateJobReport report = RunSimulateJob(options);
+  PrintReport(options, report);
+  return 0;
 }
 
 }  // namespace caoa

@@ -12,6 +12,11 @@ endif()
 caoa_add_library(caoa_sim
   SOURCES cad_library.cc cad_shapes.cc room.cc world.cc demo_world.cc ${CAOA_SIM_SCANNER_SOURCES}
   DEPS caoa_io Open3D::Open3D)
+# The `caoa simulate` job and its PNGs of a world: a layer above the simulator, the renderer and
+# the annotation statistics, so that the simulator itself (linked by the dataset builders and
+# `caoa benchmark`) links neither render nor eval.
+caoa_add_library(caoa_simulate SOURCES simulate_job.cc world_pictures.cc
+                 DEPS caoa_sim caoa_eval caoa_render)
 caoa_add_test(caoa_sim_test
   SOURCES cad_library_test.cc room_test.cc world_test.cc malformed_cad_library_test.cc
           ${CAOA_SIM_SCANNER_TESTS}

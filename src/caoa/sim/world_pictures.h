@@ -17,8 +17,8 @@ Image RenderScanAndLayout(const std::string& world_dir, const std::string& scene
 Image RenderCadLibraryOverview(const std::string& library_root, int per_category);
 
 // Writes <out>/pictures/<scene>_scan_vs_cad.png for the first `count` summaries and
-// <out>/pictures/cad_library.png (shard 0 only).
-void WriteWorldPictures(const WorldOptions& world, const std::vector<SceneSummary>& summaries,
-                        int count);
+// <out>/pictures/cad_library.png (shard 0 only); returns the paths written.
+std::vector<std::string> WriteWorldPictures(const WorldOptions& world,
+                                            const std::vector<SceneSummary>& summaries, int count);
 
 }  // namespace caoa

@@ -1,4 +1,4 @@
-#include "caoa/exe/pictures.h"
+#include "caoa/sim/world_pictures.h"
 
 #include <map>
 
@@ -89,20 +89,22 @@ Image RenderCadLibraryOverview(const std::string& library_root, int per_category
   return Compose(images, captions, montage);
 }
 
-void WriteWorldPictures(const WorldOptions& world, const std::vector<SceneSummary>& summaries,
-                        int count) {
+std::vector<std::string> WriteWorldPictures(const WorldOptions& world,
+                                            const std::vector<SceneSummary>& summaries, int count) {
+  std::vector<std::string> written;
   const std::string dir = JoinPaths(world.out_dir, "pictures");
   CreateDirectories(dir);
   for (int i = 0; i < count && i < static_cast<int>(summaries.size()); ++i) {
     const std::string path = JoinPaths(dir, summaries[i].scene_id + "_scan_vs_cad.png");
     WritePng(path, RenderScanAndLayout(world.out_dir, summaries[i].scene_id));
-    std::printf("wrote %s\n", path.c_str());
+    written.push_back(path);
   }
   if (world.shard.index == 0 && world.write_library) {
     const std::string path = JoinPaths(dir, "cad_library.png");
     WritePng(path, RenderCadLibraryOverview(JoinPaths(world.out_dir, "shapenet"), 3));
-    std::printf("wrote %s\n", path.c_str());
+    written.push_back(path);
   }
+  return written;
 }
 
 }  // namespace caoa
