@@ -8,12 +8,14 @@
 
 #include "caoa/eval/scan2cad_benchmark.h"
 #include "caoa/exe/align_command.h"
-#include "caoa/exe/eval_command.h"
+#include "caoa/eval/eval_job.h"
 #include "caoa/io/json.h"
 #include "caoa/io/prediction_csv.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/io/scannet.h"
 #include "caoa/pipeline/align_job.h"
+#include "caoa/pipeline/segmenter_masks.h"
+#include "caoa/pipeline/shipped_models.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
@@ -100,7 +102,7 @@ TEST_F(EvalCommand, InvalidJsonAnnotations) {
 }
 
 TEST_F(EvalCommand, LibraryFunctionMatchesBinary) {
-  EvalCommandOptions options;
+  EvalJobOptions options;
   options.annotations = annotations_;
   options.appearances = appearances_;
   options.predictions = dir_.File("pred");

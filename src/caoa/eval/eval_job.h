@@ -1,26 +1,28 @@
-// `caoa eval`: the Scan2CAD benchmark on a folder of prediction CSVs.
+// The jobs behind `caoa eval` (the Scan2CAD benchmark on a folder of prediction CSVs) and
+// `caoa gt-to-csv` (annotated ground truth as prediction CSVs).
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "caoa/eval/scan2cad_benchmark.h"
 
 namespace caoa {
 
-struct EvalCommandOptions {
+struct EvalJobOptions {
   // Scan2CAD full_annotations.json, or a folder of S2C-Completion per-scene JSON files.
   std::string annotations;
   // cad_appearances.json; empty = derived from the annotations (each annotated model once).
   std::string appearances;
-  std::string predictions;  // Folder of <scan>.csv.
-  std::string output_json;  // Optional: write the machine-readable result here.
+  std::string predictions;            // Folder of <scan>.csv.
+  std::string output_json;            // Optional: write the machine-readable result here.
   std::string label = "predictions";  // Row label in the printed tables.
-  BenchmarkOptions benchmark;  // Thresholds and --strict.
+  BenchmarkOptions benchmark;         // Thresholds and --strict.
   void Check() const;  // Throws InputError on bad thresholds (naming the option), missing inputs.
 };
 
 // Loads everything, scores, prints both table layouts to stdout, writes the JSON (atomically).
-BenchmarkResult RunEvalJob(const EvalCommandOptions& options);
+BenchmarkResult RunEvalJob(const EvalJobOptions& options);
 
 // Reads Scan2CAD annotations (full_annotations.json or a folder of S2C-Completion files) and
 // writes their ground truth as benchmark prediction CSVs (<out>/<scan>.csv, with a header row),
