@@ -11,3 +11,9 @@ foreach(module util geometry io eval render sim nn dataset capcm align baseline 
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# Test-only: tiny trained networks for the pipeline tests (above the libraries it trains with).
+if(CAOA_BUILD_TESTS)
+  caoa_add_library(caoa_tiny_models SOURCES testing/tiny_models.cc
+                   DEPS caoa_align caoa_capcm caoa_dataset caoa_sim)
+endif()

@@ -2,7 +2,7 @@
 # SEM -> OCAM (or a classical baseline) -> poses, CSV / JSON / PLY / PNG outputs, many scans.
 # Torch-free sources: the networks are reached through the pimpl headers of capcm and align.
 caoa_add_library(caoa_pipeline
-  SOURCES scan_objects.cc cad_pool.cc aligner.cc outputs.cc align_job.cc tiny_models.cc benchmark.cc
+  SOURCES scan_objects.cc cad_pool.cc aligner.cc outputs.cc align_job.cc benchmark.cc
           pose_refinement.cc box_eval.cc model_assignment.cc object_size.cc segment_job.cc
           shipped_models.cc segmenter_masks.cc demo.cc box_check_job.cc
   DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_sim caoa_segment caoa_io)
@@ -10,7 +10,8 @@ caoa_add_library(caoa_pipeline
 set_property(SOURCE shipped_models.cc APPEND PROPERTY COMPILE_DEFINITIONS
   CAOA_DEFAULT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models/caoa"
   CAOA_DEFAULT_SEGMENTER="${PROJECT_SOURCE_DIR}/models/segmenter/segmenter.json")
-caoa_add_test(caoa_pipeline_test SOURCES pipeline_test.cc DEPS caoa_pipeline TIMEOUT 600)
+caoa_add_test(caoa_pipeline_test SOURCES pipeline_test.cc DEPS caoa_pipeline caoa_tiny_models
+              TIMEOUT 600)
 caoa_add_test(caoa_model_assignment_test SOURCES model_assignment_test.cc DEPS caoa_pipeline)
 caoa_add_test(caoa_box_eval_test SOURCES box_eval_test.cc DEPS caoa_pipeline)
 # Malformed weight files and checkpoints for every network loader (docs/reliability.md).

@@ -21,7 +21,7 @@
 #include "caoa/pipeline/object_size.h"
 #include "caoa/pipeline/pose_refinement.h"
 #include "caoa/pipeline/segment_job.h"
-#include "caoa/pipeline/tiny_models.h"
+#include "caoa/testing/tiny_models.h"
 #include "caoa/render/color.h"
 #include "caoa/render/image.h"
 #include "caoa/segment/sha256.h"

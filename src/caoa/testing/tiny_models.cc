@@ -1,4 +1,4 @@
-#include "caoa/pipeline/tiny_models.h"
+#include "caoa/testing/tiny_models.h"
 
 #include <map>
 
