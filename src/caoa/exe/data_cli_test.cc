@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdio>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -90,6 +91,36 @@ class DataCli : public ::testing::Test {
 
 ScopedTempDir* DataCli::shared_ = nullptr;
 std::string* DataCli::broken_key_ = nullptr;
+
+// Defaults are shown by CLI11 (ShowDefaults) only: no help text repeats its option's shown default
+// in parentheses, as in "--trees INT=64  (64)". Explanations such as "(0 = all cores)" stay.
+TEST(DataCliHelp, NoHelpTextRepeatsItsShownDefault) {
+  std::vector<std::string> commands;
+  for (const Command& command : AllCommands()) {
+    if (command.name != "dataset" && command.name != "train") commands.push_back(command.name);
+  }
+  for (const char* kind : {"s2c", "sn-indoor", "pcn", "shapenet55", "shapenet34", "view"}) {
+    commands.push_back(std::string("dataset ") + kind);
+  }
+  for (const char* kind : {"capcm", "sem", "ocam", "retrieval", "segmenter"}) {
+    commands.push_back(std::string("train ") + kind);
+  }
+  // "  --objects INT=10   annotated objects in the room (10)": the shown default, the last
+  // parenthesis of the line.
+  const std::regex option_line(R"(^\s*--\S+ [A-Z][^=\s]*=(\S+)\s.*\(([^()]*)\)\s*$)");
+  int checked = 0;
+  for (const std::string& command : commands) {
+    const RunResult help = RunInProcess(command + " --help");
+    ASSERT_EQ(help.exit_code, 0) << command << ": " << help.output;
+    for (const std::string& line : Split(help.output, '\n')) {
+      std::smatch match;
+      if (!std::regex_match(line, match, option_line)) continue;
+      ++checked;
+      EXPECT_NE(match[1].str(), match[2].str()) << "caoa " << command << ": " << line;
+    }
+  }
+  EXPECT_GT(checked, 10);  // The pattern does match lines with an explanation in parentheses.
+}
 
 // (No fixture: this test needs no library.)
 TEST(DataCliHelp, HelpTextsNameTheCommandAndShowEveryDefault) {
