@@ -17,6 +17,7 @@
 #include "caoa/segment/sha256.h"
 #include "caoa/segment/split.h"
 #include "caoa/segment/structure.h"
+#include "caoa/segment/train_job.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
@@ -645,6 +646,48 @@ TEST_F(SimulatedWorldTest, SaveLoadRoundTripsAndSegmentIsDeterministic) {
   for (const SegmentedInstance& instance : a) {
     for (int v : instance.vertices) EXPECT_TRUE(seen.insert(v).second);
   }
+}
+
+// `caoa train segmenter`'s job: the model, and a manifest naming its bytes, digest, command and
+// worlds; a world's world.json is recorded without its statistics table, and a malformed one stops
+// the job before anything is trained or written.
+TEST_F(SimulatedWorldTest, TrainJobWritesTheModelAndItsManifest) {
+  ScopedTempDir dir;
+  SegmenterTrainJobOptions job;
+  job.train.world_dir = world_->path();
+  job.train.max_scenes = 1;
+  job.train.forest.num_trees = 2;
+  job.train.forest.max_depth = 4;
+  job.eval = HeldOut();
+  job.eval.max_scenes = 1;
+  job.out_dir = dir.File("out");
+  job.command = "caoa train segmenter --trees 2";
+  const std::string world_json = world_->File("world.json");
+  WriteFileAtomic(world_json, "{\"seed\": 3, \"statistics_markdown\": \"| table |\"}");
+  const SegmenterTrainJobResult result = RunSegmenterTrainJob(job);
+  EXPECT_EQ(result.model_path, dir.File("out/segmenter.json"));
+  EXPECT_EQ(result.sha256, Sha256OfFile(result.model_path));
+  EXPECT_EQ(result.report.scenes, 1);
+  EXPECT_EQ(result.metrics.scenes, 1);
+  const Json manifest = ReadJsonFile(dir.File("out/manifest.json"));
+  EXPECT_EQ(manifest["model"], "segmenter.json");
+  EXPECT_EQ(manifest["bytes"].get<uint64_t>(), FileSize(result.model_path));
+  EXPECT_EQ(manifest["sha256"], result.sha256);
+  EXPECT_EQ(manifest["command"], job.command);
+  EXPECT_TRUE(manifest.contains("caoa_version"));
+  EXPECT_EQ(manifest["train"]["world_parameters"], Json({{"seed", 3}}));
+  EXPECT_EQ(manifest["val"]["metrics"]["scenes"], 1);
+  EXPECT_NE(manifest["function"].get<std::string>().find("forest.num_trees=2"), std::string::npos);
+
+  WriteFileAtomic(world_json, "{");
+  job.out_dir = dir.File("refused");
+  EXPECT_THROW(RunSegmenterTrainJob(job), InputError);
+  EXPECT_FALSE(DirectoryExists(job.out_dir));
+  std::remove(world_json.c_str());
+  job.out_dir = dir.File("no_world_json");
+  RunSegmenterTrainJob(job);
+  EXPECT_TRUE(ReadJsonFile(dir.File("no_world_json/manifest.json"))["train"]["world_parameters"]
+                  .is_null());
 }
 
 TEST_F(SimulatedWorldTest, MalformedModelFilesThrowInputErrorNamingTheFile) {
