@@ -18,6 +18,7 @@ caoa_add_library(caoa_sim
 caoa_add_library(caoa_simulate SOURCES simulate_job.cc world_pictures.cc
                  DEPS caoa_sim caoa_eval caoa_render)
 caoa_add_test(caoa_sim_test
-  SOURCES cad_library_test.cc room_test.cc world_test.cc malformed_cad_library_test.cc
+  SOURCES cad_library_test.cc room_test.cc world_test.cc demo_world_test.cc
+          malformed_cad_library_test.cc
           ${CAOA_SIM_SCANNER_TESTS}
   DEPS caoa_sim caoa_eval TIMEOUT 900)
