@@ -18,6 +18,7 @@
 #include "caoa/io/scan2cad.h"
 #include "caoa/pipeline/align_job.h"
 #include "caoa/pipeline/cad_pool.h"
+#include "caoa/pipeline/demo.h"
 #include "caoa/pipeline/object_size.h"
 #include "caoa/pipeline/pose_refinement.h"
 #include "caoa/pipeline/segment_job.h"
@@ -82,6 +83,30 @@ class PipelineTest : public ::testing::Test {
 };
 
 ScopedTempDir* PipelineTest::dir_ = nullptr;
+
+// `caoa demo`'s alignment half on any world folder: the ground-truth-mask row scored against the
+// world's annotation, benchmark.json written, no segmenter row unless a segmenter is given.
+TEST_F(PipelineTest, DemoJobAlignsAWorldFolderAndScoresIt) {
+  ScopedTempDir out;
+  DemoOptions options;
+  options.work_dir = out.path();
+  options.models_dir = dir_->File("models");
+  options.num_threads = 1;
+  const DemoResult result = RunDemoJob(options, dir_->File("world"));
+  int annotated = 0;
+  for (const ScanAnnotation& scan :
+       ReadFullAnnotations(dir_->File("world/scan2cad/full_annotations.json"))) {
+    annotated += static_cast<int>(scan.aligned_models.size());
+  }
+  EXPECT_EQ(result.benchmark.Total(), annotated);
+  EXPECT_NE(result.table.find("CAOA, ground-truth masks"), std::string::npos) << result.table;
+  EXPECT_EQ(result.table.find("segmenter"), std::string::npos) << result.table;
+  EXPECT_TRUE(FileExists(result.render_path)) << result.render_path;
+  EXPECT_EQ(ReadFileToString(out.File("benchmark.json")),
+            BenchmarkResultToJson(result.benchmark, BenchmarkOptions()));
+  options.work_dir.clear();
+  EXPECT_THROW(RunDemoJob(options, dir_->File("world")), InputError);
+}
 
 TEST_F(PipelineTest, AlignsTinyScenesWritesEveryOutputAndScoresThem) {
   ScopedTempDir out;
