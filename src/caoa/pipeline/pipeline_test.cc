@@ -17,18 +17,19 @@
 #include "caoa/io/prediction_csv.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/pipeline/align_job.h"
+#include "caoa/pipeline/box_check_job.h"
 #include "caoa/pipeline/cad_pool.h"
 #include "caoa/pipeline/demo.h"
 #include "caoa/pipeline/object_size.h"
 #include "caoa/pipeline/pose_refinement.h"
 #include "caoa/pipeline/segment_job.h"
-#include "caoa/testing/tiny_models.h"
 #include "caoa/render/color.h"
 #include "caoa/render/image.h"
 #include "caoa/segment/sha256.h"
 #include "caoa/sim/cad_library.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
+#include "caoa/testing/tiny_models.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/progress.h"
@@ -106,6 +107,31 @@ TEST_F(PipelineTest, DemoJobAlignsAWorldFolderAndScoresIt) {
             BenchmarkResultToJson(result.benchmark, BenchmarkOptions()));
   options.work_dir.clear();
   EXPECT_THROW(RunDemoJob(options, dir_->File("world")), InputError);
+}
+
+// `caoa eval-boxes`' job: three variants of one scan, each scored box by box, in boxes.md.
+TEST_F(PipelineTest, BoxCheckJobScoresThreeVariantsOfAScan) {
+  ScopedTempDir out;
+  const std::string scan = ListScanFolders(dir_->File("world/scans")).front();
+  BoxCheckOptions options;
+  options.scan = scan;
+  options.annotation =
+      dir_->File("world/s2c_completion/per_scene/s2c_v2_completion_" + Basename(scan) + ".json");
+  options.library = dir_->File("world/shapenet");
+  options.models_dir = dir_->File("models");
+  options.out_dir = out.path();
+  options.num_threads = 1;
+  const BoxCheckReport report = RunBoxCheckJob(options);
+  ASSERT_EQ(report.variants.size(), 3u);
+  EXPECT_EQ(report.report_path, out.File("boxes.md"));
+  const std::string markdown = ReadFileToString(report.report_path);
+  for (const BoxCheckVariant& variant : report.variants) {
+    EXPECT_GT(variant.boxes.with_instance, 0) << variant.name;
+    EXPECT_NE(markdown.find("## " + variant.name + "\n\n" + variant.boxes.ToMarkdown()),
+              std::string::npos)
+        << markdown;
+  }
+  EXPECT_TRUE(DirectoryExists(out.File("variant_001/scans/" + Basename(scan))));
 }
 
 TEST_F(PipelineTest, AlignsTinyScenesWritesEveryOutputAndScoresThem) {
