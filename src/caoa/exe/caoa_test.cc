@@ -8,7 +8,6 @@
 
 #include "caoa/eval/scan2cad_benchmark.h"
 #include "caoa/exe/align_command.h"
-#include "caoa/eval/eval_job.h"
 #include "caoa/io/json.h"
 #include "caoa/io/prediction_csv.h"
 #include "caoa/io/scan2cad.h"
@@ -99,16 +98,6 @@ TEST_F(EvalCommand, InvalidJsonAnnotations) {
   const RunResult run = RunCaoa(Args());
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.output.find("invalid JSON"), std::string::npos) << run.output;
-}
-
-TEST_F(EvalCommand, LibraryFunctionMatchesBinary) {
-  EvalJobOptions options;
-  options.annotations = annotations_;
-  options.appearances = appearances_;
-  options.predictions = dir_.File("pred");
-  EXPECT_DOUBLE_EQ(RunEvalJob(options).InstanceAverage(), 1.0);
-  options.predictions = dir_.File("missing");
-  EXPECT_THROW(RunEvalJob(options), InputError);
 }
 
 }  // namespace

@@ -7,7 +7,6 @@
 #include <string>
 
 #include "caoa/eval/scan2cad_benchmark.h"
-#include "caoa/eval/eval_job.h"
 #include "caoa/io/prediction_csv.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/testing/testing.h"
