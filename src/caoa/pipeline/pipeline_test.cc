@@ -25,7 +25,6 @@
 #include "caoa/pipeline/segment_job.h"
 #include "caoa/render/color.h"
 #include "caoa/render/image.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/sim/cad_library.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
@@ -33,6 +32,7 @@
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/progress.h"
+#include "caoa/util/sha256.h"
 
 namespace caoa {
 namespace {

@@ -5,8 +5,8 @@
 
 #include "caoa/pipeline/align_job.h"
 #include "caoa/segment/segment.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/util/check.h"
+#include "caoa/util/sha256.h"
 
 namespace caoa {
 

@@ -14,7 +14,6 @@
 #include "caoa/io/scan2cad.h"
 #include "caoa/segment/features.h"
 #include "caoa/segment/forest.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/segment/split.h"
 #include "caoa/segment/structure.h"
 #include "caoa/segment/train_job.h"
@@ -24,6 +23,7 @@
 #include "caoa/util/file.h"
 #include "caoa/util/progress.h"
 #include "caoa/util/random.h"
+#include "caoa/util/sha256.h"
 
 namespace caoa {
 namespace {
@@ -308,6 +308,37 @@ TEST(Forest, LearnsANonLinearProblemDeterministicallyAndRoundTrips) {
   EXPECT_NE(RandomForest::Train(x, y, 3, options).ToJsonText(), forest.ToJsonText());
 }
 
+// segmenter.json stores each number as its shortest text would read back: a probability of
+// exactly 1 as the integer 1 (not 1.0), a threshold as the double of its short decimal.
+TEST(Forest, JsonNumbersAreShortest) {
+  std::vector<std::vector<float>> x;
+  std::vector<int> y;
+  MakeXorData(200, 1, &x, &y);
+  ForestOptions options;
+  options.num_trees = 3;
+  options.num_threads = 1;
+  const Json json = RandomForest::Train(x, y, 3, options).ToJson();
+  EXPECT_EQ(json, Json::parse(json.dump()));
+  int integer_probabilities = 0, short_thresholds = 0;
+  for (const Json& tree : json["trees"]) {
+    for (const Json& leaf : tree["leaves"]) {
+      for (size_t k = 1; k < leaf.size(); k += 2) {
+        if (leaf[k] == 1) EXPECT_TRUE(leaf[k].is_number_integer()) << leaf.dump();
+        integer_probabilities += leaf[k].is_number_integer();
+      }
+    }
+    for (size_t i = 0; i < tree["feature"].size(); ++i) {
+      if (tree["feature"][i] < 0) continue;
+      const std::string text = tree["threshold"][i].dump();
+      short_thresholds += text.size() <= 8;
+      EXPECT_EQ(static_cast<float>(tree["threshold"][i].get<double>()),
+                std::strtof(text.c_str(), nullptr));
+    }
+  }
+  EXPECT_GT(integer_probabilities, 0);
+  EXPECT_GT(short_thresholds, 0);
+}
+
 TEST(Forest, MalformedJsonThrowsInputErrorNamingTheFile) {
   std::vector<std::vector<float>> x;
   std::vector<int> y;
@@ -444,16 +475,6 @@ TEST(Predictions, NyuIdsAndScanNetFormatRoundTrip) {
   EXPECT_EQ(read[0].vertices, instances[0].vertices);
   EXPECT_EQ(read[1].vertices, instances[2].vertices);
   EXPECT_NEAR(read[0].confidence, 0.75, 1e-6);
-}
-
-TEST(Sha256, KnownDigests) {
-  EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-  EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  // Two blocks of padding (56 bytes) and more than one block of data.
-  EXPECT_EQ(Sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
-            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
-  EXPECT_EQ(Sha256Hex(std::string(1000, 'a')),
-            "41edece42d63e8d9bf515a9ba6932e1c20cbc9f5a5d134645adb5db1b9737ea3");
 }
 
 // --- On a simulated world: training, segmentation, model files ------------------------------

@@ -2,9 +2,9 @@
 
 #include "caoa/io/json.h"
 #include "caoa/segment/features.h"
-#include "caoa/segment/sha256.h"
 #include "caoa/util/file.h"
 #include "caoa/util/manifest.h"
+#include "caoa/util/sha256.h"
 
 namespace caoa {
 namespace {

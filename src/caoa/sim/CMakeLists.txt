@@ -12,6 +12,10 @@ endif()
 caoa_add_library(caoa_sim
   SOURCES cad_library.cc cad_shapes.cc room.cc world.cc demo_world.cc ${CAOA_SIM_SCANNER_SOURCES}
   DEPS caoa_io Open3D::Open3D)
+# The CAD generators by furniture family (cad_shapes_chair.cc, ...) beside cad_shapes.cc.
+file(GLOB CAOA_SIM_CAD_SHAPE_FAMILIES ${CMAKE_CURRENT_SOURCE_DIR}/cad_shapes_*.cc)
+list(FILTER CAOA_SIM_CAD_SHAPE_FAMILIES EXCLUDE REGEX "_test\\.cc$")
+target_sources(caoa_sim PRIVATE ${CAOA_SIM_CAD_SHAPE_FAMILIES})
 # The `caoa simulate` job and its PNGs of a world: a layer above the simulator, the renderer and
 # the annotation statistics, so that the simulator itself (linked by the dataset builders and
 # `caoa benchmark`) links neither render nor eval.
