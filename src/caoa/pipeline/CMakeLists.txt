@@ -3,8 +3,8 @@
 # Torch-free sources: the networks are reached through the pimpl headers of capcm and align.
 caoa_add_library(caoa_pipeline
   SOURCES scan_objects.cc cad_pool.cc aligner.cc outputs.cc align_job.cc benchmark.cc
-          pose_refinement.cc box_eval.cc model_assignment.cc object_size.cc segment_job.cc
-          shipped_models.cc segmenter_masks.cc demo.cc box_check_job.cc
+          pose_refinement.cc box_eval.cc learning_curves.cc model_assignment.cc object_size.cc
+          segment_job.cc shipped_models.cc segmenter_masks.cc demo.cc box_check_job.cc
   DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_sim caoa_segment caoa_io)
 # DefaultModelsDir / DefaultSegmenterPath (shipped_models.h): the models/ of this source tree.
 set_property(SOURCE shipped_models.cc APPEND PROPERTY COMPILE_DEFINITIONS
