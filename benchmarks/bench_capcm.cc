@@ -10,7 +10,7 @@
 #include "caoa/capcm/model.h"
 #include "caoa/capcm/model_internal.h"
 #include "caoa/capcm/network.h"
-#include "caoa/capcm/point_ops.h"
+#include "caoa/nn/point_ops.h"
 #include "caoa/nn/runtime.h"
 #include "caoa/util/random.h"
 

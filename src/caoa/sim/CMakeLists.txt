@@ -10,7 +10,7 @@ if(NOT CAOA_OPEN3D_GLOBAL)
   set_target_properties(Open3D::Open3D PROPERTIES IMPORTED_GLOBAL TRUE)
 endif()
 caoa_add_library(caoa_sim
-  SOURCES cad_generator.cc cad_shapes.cc room.cc world.cc runtime_world.cc
+  SOURCES cad_generator.cc cad_shapes.cc room.cc world.cc runtime_world.cc demo_world.cc
           ${CAOA_SIM_SCANNER_SOURCES} synthetic_dataset.cc sn_indoor.cc synthetic_builder.cc
   DEPS caoa_dataset)
 # Only scanner_depth.cc and scanner_fusion.cc include Open3D.
@@ -19,8 +19,13 @@ target_link_libraries(caoa_sim PRIVATE Open3D::Open3D)
 file(GLOB CAOA_SIM_CAD_SHAPE_FAMILIES ${CMAKE_CURRENT_SOURCE_DIR}/cad_shapes_*.cc)
 list(FILTER CAOA_SIM_CAD_SHAPE_FAMILIES EXCLUDE REGEX "_test\\.cc$")
 target_sources(caoa_sim PRIVATE ${CAOA_SIM_CAD_SHAPE_FAMILIES})
+# The `caoa simulate` job and its PNGs of a world: a layer above the simulator, the renderer and
+# the annotation statistics, so that the simulator itself (linked by `caoa benchmark` for its
+# runtime worlds, by `caoa demo` and by tests) links neither render nor eval.
+caoa_add_library(caoa_simulate SOURCES simulate_job.cc world_pictures.cc
+                 DEPS caoa_sim caoa_eval caoa_render)
 caoa_add_test(caoa_sim_test
   SOURCES cad_generator_test.cc room_test.cc world_test.cc ${CAOA_SIM_SCANNER_TESTS}
           synthetic_dataset_test.cc sn_indoor_test.cc synthetic_builder_test.cc
-          runtime_world_test.cc
+          runtime_world_test.cc demo_world_test.cc
   DEPS caoa_sim caoa_eval TIMEOUT 900)

@@ -1,6 +1,7 @@
 caoa_add_library(caoa_util
-  SOURCES binary_io.cc file.cc logging.cc progress.cc random.cc sha256.cc shard.cc string.cc
-  DEPS glog::glog)
+  SOURCES binary_io.cc file.cc logging.cc manifest.cc progress.cc random.cc sha256.cc shard.cc
+          string.cc
+  DEPS glog::glog nlohmann_json::nlohmann_json)
 # SHA-256 from nettle (Debian nettle-dev): GLOBAL so that the folders linking caoa_util resolve
 # the imported target of its link interface.
 find_package(PkgConfig REQUIRED)
