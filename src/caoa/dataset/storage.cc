@@ -595,16 +595,6 @@ std::vector<size_t> DatasetReader::IndicesOfSplit(const std::string& split) cons
   return indices;
 }
 
-void EnsureWritableFolder(const std::string& dir) {
-  CreateDirectories(dir);
-  // Root passes permission checks, so probe by writing rather than with access(2).
-  const std::string probe = JoinPaths(dir, StrCat(".caoa_write_probe.", getpid()));
-  const int fd = open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  CAOA_CHECK_INPUT(fd >= 0, dir, "output folder is not writable: " << std::strerror(errno));
-  close(fd);
-  std::remove(probe.c_str());
-}
-
 bool IsCompleteShard(const std::string& manifest_path, const std::string& options_json) {
   try {
     if (!FileExists(manifest_path)) return false;

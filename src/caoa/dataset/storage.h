@@ -140,11 +140,6 @@ class DatasetReader {
   std::vector<SampleEntry> entries_;
 };
 
-// Creates `dir` when needed and checks that a file can be written in it (InputError naming it
-// otherwise): the trainings and builders call it before any work, so that an unwritable --out
-// fails at once rather than after the first epoch.
-void EnsureWritableFolder(const std::string& dir);
-
 // Whether `manifest_path` and its binary file form a complete, valid shard written with exactly
 // these generator options (used by --resume). Never throws for missing or broken files.
 bool IsCompleteShard(const std::string& manifest_path, const std::string& options_json);

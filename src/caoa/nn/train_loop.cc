@@ -93,8 +93,9 @@ TrainLoopResult RunTrainingLoop(const TrainLoopOptions& options, const TrainingR
                                 const TrainingHooks& hooks) {
   options.Check();
   ConfigureTorchThreads(options.num_threads);
-  // (The commands probe the folder for writing before they read any data.)
-  if (!options.output_dir.empty()) CreateDirectories(options.output_dir);
+  // The commands probe the folder before they read any data; probing again here covers the callers
+  // that do not (an unwritable folder fails now rather than at the first checkpoint).
+  if (!options.output_dir.empty()) EnsureWritableFolder(options.output_dir);
   TrainingLog log(run.log_path, run.log_format);
   const bool has_checkpoint = !run.checkpoint_path.empty() && FileExists(run.checkpoint_path);
   int first_epoch = 0;

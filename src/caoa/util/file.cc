@@ -1,11 +1,13 @@
 #include "caoa/util/file.h"
 
 #include <dirent.h>
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +40,16 @@ void CreateDirectories(const std::string& path) {
   fs::create_directories(path, error);
   CAOA_CHECK_INPUT(!error && DirectoryExists(path), path,
                    "cannot create folder: " << error.message());
+}
+
+void EnsureWritableFolder(const std::string& dir) {
+  CreateDirectories(dir);
+  // Root passes permission checks, so probe by writing rather than with access(2).
+  const std::string probe = JoinPaths(dir, StrCat(".caoa_write_probe.", getpid()));
+  const int fd = open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  CAOA_CHECK_INPUT(fd >= 0, dir, "output folder is not writable: " << std::strerror(errno));
+  close(fd);
+  std::remove(probe.c_str());
 }
 
 std::string JoinPaths(const std::string& a, const std::string& b) {
@@ -75,8 +87,8 @@ std::vector<std::string> ListEntries(const std::string& dir, bool want_dirs,
     const bool is_dir = entry.is_directory();
     if (is_dir != want_dirs) continue;
     if (!suffix.empty() &&
-        (name.size() < suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(),
-                                                     suffix) != 0)) {
+        (name.size() < suffix.size() ||
+         name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)) {
       continue;
     }
     names.push_back(JoinPaths(dir, name));

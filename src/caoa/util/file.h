@@ -21,6 +21,10 @@ bool DirectoryExists(const std::string& path);
 uint64_t FileSize(const std::string& path);  // Throws InputError when missing.
 // Creates `path` and its parents; throws InputError on failure.
 void CreateDirectories(const std::string& path);
+// Creates `dir` when needed and checks that a file can be written in it (InputError naming it
+// otherwise): the trainings and builders call it before any work, so that an unwritable --out
+// fails at once rather than after the first epoch.
+void EnsureWritableFolder(const std::string& dir);
 std::string JoinPaths(const std::string& a, const std::string& b);
 std::string Basename(const std::string& path);  // "a/b/c.ply" -> "c.ply"
 std::string Dirname(const std::string& path);   // "a/b/c.ply" -> "a/b"

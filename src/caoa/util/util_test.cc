@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <numeric>
@@ -151,6 +153,30 @@ TEST(File, ReadRefusesMissingAndOversizedFiles) {
   WriteTestFile(dir.File("big"), std::string(100, 'x'));
   EXPECT_THROW(ReadFileToString(dir.File("big"), 10), InputError);
   EXPECT_THROW(AtomicFileWriter(dir.File("no/such/folder/x")), InputError);
+}
+
+TEST(File, EnsureWritableFolderCreatesTheFolderAndLeavesNoProbe) {
+  ScopedTempDir dir;
+  const std::string folder = dir.File("a/b");
+  EnsureWritableFolder(folder);
+  EXPECT_TRUE(DirectoryExists(folder));
+  EXPECT_TRUE(ListFiles(folder).empty());
+  // A folder that takes no new file, even for root (who passes permission checks).
+  std::string closed = "/proc/self";
+  if (geteuid() != 0) {
+    closed = dir.File("read_only");
+    CreateDirectories(closed);
+    chmod(closed.c_str(), 0555);
+  }
+  try {
+    EnsureWritableFolder(closed);
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find(closed + ": output folder is not writable"),
+              std::string::npos)
+        << error.what();
+  }
+  if (geteuid() != 0) chmod(closed.c_str(), 0755);  // Lets ScopedTempDir remove it.
 }
 
 TEST(File, PathHelpers) {
