@@ -13,7 +13,6 @@
 #include "caoa/geometry/chamfer.h"
 #include "caoa/nn/point_ops.h"
 #include "caoa/nn/runtime.h"
-#include "caoa/render/image.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -435,26 +434,6 @@ TEST_F(CapcmTest, SeveralDatasetsAreMixedInOneTraining) {
   }
 }
 
-TEST_F(CapcmTest, ComparisonPictureHasOneColumnPerModelAndOneRowPerSample) {
-  ScopedTempDir data;
-  WriteSyntheticDataset(data.path(), 2, 5);
-  const DatasetReader reader = DatasetReader::Open(data.path(), "tiny");
-  const CapcmModel with_context = CapcmModel::Create(CapcmNetworkOptions::Tiny(true), 1);
-  const CapcmModel without_context = CapcmModel::Create(CapcmNetworkOptions::Tiny(false), 1);
-  CompletionComparisonOptions options;
-  options.num_samples = 3;
-  const Image one = CompareCompletions({{"ctxt", &with_context}}, reader, options);
-  const Image two =
-      CompareCompletions({{"ctxt", &with_context}, {"normal", &without_context}}, reader, options);
-  EXPECT_GT(two.width(), 1.8 * one.width());
-  EXPECT_EQ(two.height(), one.height());
-  options.num_samples = 1;
-  EXPECT_LT(CompareCompletions({{"ctxt", &with_context}}, reader, options).height(), one.height());
-  EXPECT_THROW(CompareCompletions({}, reader, options), InputError);
-  options.split = "validation";
-  EXPECT_THROW(CompareCompletions({{"ctxt", &with_context}}, reader, options), InputError);
-}
-
 TEST_F(CapcmTest, TinyModelTrainsResumesAndIsReproducible) {
   ScopedTempDir data;
   WriteSyntheticDataset(data.path(), 16, 4);
@@ -509,16 +488,26 @@ TEST_F(CapcmTest, TinyModelTrainsResumesAndIsReproducible) {
   mismatch.epochs = 3;
   EXPECT_THROW(TrainCapcm(mismatch), InputError);
 
-  // Evaluation of the trained model: finite metrics, a picture, and better than untrained.
+  // Evaluation of the trained model: finite metrics, the first samples kept for a picture
+  // (pipeline/completion_pictures.h), and better than untrained.
   const DatasetReader reader = DatasetReader::Open(data.path(), "tiny");
   CompletionEvalOptions eval;
-  eval.picture_path = out.File("completions.png");
+  eval.num_pictures = 3;
   const CompletionEvalResult result =
       EvaluateCompletion(CapcmModel::Load(trained.weights_path), reader, eval);
   EXPECT_EQ(result.num_samples, 4);
-  EXPECT_GT(ReadPng(eval.picture_path).width(), 0);
+  ASSERT_EQ(result.pictured_samples.size(), 3u);
+  ASSERT_EQ(result.pictured_completions.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(result.pictured_samples[i].sample_id, result.sample_ids[i]);
+    // The kept completion is the one that was scored.
+    EXPECT_EQ(ComputeChamfer(result.pictured_completions[i], result.pictured_samples[i].target)
+                  .ReportedL1(),
+              result.cd_l1_x1000[i]);
+  }
   const CompletionEvalResult untrained =
       EvaluateCompletion(CapcmModel::Create(TinyNetwork(), 5), reader, CompletionEvalOptions{});
+  EXPECT_TRUE(untrained.pictured_samples.empty());  // num_pictures is 0 by default.
   EXPECT_LT(result.mean_cd_l1_x1000, untrained.mean_cd_l1_x1000);
   EXPECT_GT(result.mean_cd_l2_x1000, 0.0);
   CompletionEvalOptions empty_split;

@@ -1,11 +1,8 @@
 #include "caoa/capcm/evaluate.h"
 
 #include <algorithm>
-#include <cstdio>
 
 #include "caoa/geometry/chamfer.h"
-#include "caoa/render/montage.h"
-#include "caoa/render/raster.h"
 #include "caoa/util/check.h"
 
 namespace caoa {
@@ -14,26 +11,6 @@ void CompletionEvalOptions::Check() const {
   CAOA_CHECK_INPUT(max_samples >= 0, "--max-samples", "must be >= 0");
   CAOA_CHECK_INPUT(batch_size >= 1, "--batch-size", "must be >= 1");
   CAOA_CHECK_INPUT(num_pictures >= 0, "--pictures", "must be >= 0");
-}
-
-Image RenderCompletion(const CompletionSample& sample, const Points& completion, int width,
-                       int height) {
-  RenderScene scene;
-  // Drawn later on top where depths tie: truth, then completion, then the observation.
-  scene.AddPoints(sample.context, colors::kLightGray, 1.0f);
-  scene.AddPoints(sample.target, colors::kGreen, 1.0f);
-  scene.AddPoints(completion, colors::kRed, 1.2f);
-  scene.AddPoints(sample.object, colors::kBlack, 1.2f);
-  // Frame the object (truth and completion), not the whole context box.
-  Aabb box = Aabb::FromPoints(sample.target);
-  box.Extend(Aabb::FromPoints(completion));
-  box.Extend(Aabb::FromPoints(sample.object));
-  FramingOptions framing;
-  // ShapeNet-frame synthetic samples are +Y up; scan-frame S2C samples are +Z up.
-  framing.up = sample.kind == DatasetKind::kS2cCompletion ? Eigen::Vector3f::UnitZ()
-                                                          : Eigen::Vector3f::UnitY();
-  const Camera camera = AutoFrame(box, 35.0f, 25.0f, width, height, framing);
-  return scene.Render(camera);
 }
 
 CompletionEvalResult EvaluateCompletion(const CapcmModel& model, const DatasetReader& reader,
@@ -45,8 +22,6 @@ CompletionEvalResult EvaluateCompletion(const CapcmModel& model, const DatasetRe
   }
   CAOA_CHECK_INPUT(!indices.empty(), "--split", "no samples in split '" << options.split << "'");
   CompletionEvalResult result;
-  std::vector<Image> panels;
-  std::vector<std::string> captions;
   double l1_sum = 0.0, l2_sum = 0.0;
   for (size_t begin = 0; begin < indices.size(); begin += options.batch_size) {
     const size_t end = std::min(indices.size(), begin + options.batch_size);
@@ -64,73 +39,16 @@ CompletionEvalResult EvaluateCompletion(const CapcmModel& model, const DatasetRe
       result.cd_l2_x1000.push_back(distances.ReportedL2());
       l1_sum += distances.ReportedL1();
       l2_sum += distances.ReportedL2();
-      if (static_cast<int>(panels.size()) < options.num_pictures && !options.picture_path.empty()) {
-        panels.push_back(RenderCompletion(samples[i], completions[i]));
-        captions.push_back(StrCat(samples[i].sample_id, "  CD-L1 ", distances.ReportedL1()));
+      if (static_cast<int>(result.pictured_samples.size()) < options.num_pictures) {
+        result.pictured_samples.push_back(samples[i]);
+        result.pictured_completions.push_back(completions[i]);
       }
     }
   }
   result.num_samples = static_cast<int>(result.sample_ids.size());
   result.mean_cd_l1_x1000 = l1_sum / result.num_samples;
   result.mean_cd_l2_x1000 = l2_sum / result.num_samples;
-  if (!panels.empty()) {
-    MontageOptions montage;
-    montage.columns = std::min<int>(4, panels.size());
-    montage.caption_scale = 1;
-    montage.title = "CAPCM: partial (black), context (grey), completion (red), truth (green)";
-    montage.title_scale = 2;
-    WritePng(options.picture_path, Compose(panels, captions, montage));
-  }
   return result;
-}
-
-namespace {
-std::string OneDecimal(double value) {
-  char text[32];
-  std::snprintf(text, sizeof(text), "%.1f", value);
-  return text;
-}
-}  // namespace
-
-void CompletionComparisonOptions::Check() const {
-  CAOA_CHECK_INPUT(num_samples >= 1, "--samples", "must be >= 1, got " << num_samples);
-}
-
-Image CompareCompletions(const std::vector<LabelledCapcmModel>& models, const DatasetReader& reader,
-                         const CompletionComparisonOptions& options) {
-  options.Check();
-  CAOA_CHECK_INPUT(!models.empty(), "--weights", "no model to compare");
-  for (const LabelledCapcmModel& entry : models) {
-    CAOA_CHECK(entry.model != nullptr) << "CompareCompletions: model '" << entry.label << "' is null";
-  }
-  const std::vector<size_t> split = reader.IndicesOfSplit(options.split);
-  CAOA_CHECK_INPUT(!split.empty(), "--split", "no samples in split '" << options.split << "'");
-  // Evenly spread picks: i * (n - 1) / (k - 1), without repeats when the split is small.
-  std::vector<size_t> picks;
-  const size_t count = std::min<size_t>(options.num_samples, split.size());
-  for (size_t i = 0; i < count; ++i) {
-    picks.push_back(split[count == 1 ? 0 : i * (split.size() - 1) / (count - 1)]);
-  }
-  std::vector<Image> panels;
-  std::vector<std::string> captions;
-  for (const size_t index : picks) {
-    const CompletionSample sample = reader.Read(index);
-    for (const LabelledCapcmModel& entry : models) {
-      const Points completion = entry.model->Complete(sample.object, sample.context);
-      const ChamferDistances distances = ComputeChamfer(completion, sample.target);
-      panels.push_back(RenderCompletion(sample, completion));
-      captions.push_back(StrCat(entry.label, ": ", sample.sample_id, " CD-L1 ",
-                                OneDecimal(distances.ReportedL1())));
-    }
-  }
-  MontageOptions montage;
-  montage.columns = static_cast<int>(models.size());
-  montage.caption_scale = 1;
-  montage.title = options.title.empty()
-                      ? "partial (black), context (grey), completion (red), truth (green)"
-                      : options.title;
-  montage.title_scale = 2;
-  return Compose(panels, captions, montage);
 }
 
 }  // namespace caoa

@@ -1,5 +1,6 @@
 // Completion evaluation: mean CD-L1 / CD-L2 (x1000, geometry/chamfer.h conventions) of a CAPCM
-// model on one split of a dataset, and a picture of a few completions.
+// model on one split of a dataset. The pictures of completions are drawn above, in
+// pipeline/completion_pictures.h.
 #pragma once
 
 #include <string>
@@ -7,7 +8,6 @@
 
 #include "caoa/capcm/model.h"
 #include "caoa/dataset/storage.h"
-#include "caoa/render/image.h"
 
 namespace caoa {
 
@@ -15,8 +15,8 @@ struct CompletionEvalOptions {
   std::string split = "test";  // "" = every sample.
   int max_samples = 0;         // 0 = the whole split (first samples in dataset order).
   int batch_size = 8;          // Objects per network call.
-  std::string picture_path;    // PNG with the first `num_pictures` completions ("" = none).
-  int num_pictures = 4;
+  // The first samples kept in the result with their completions, for a picture (0 = none).
+  int num_pictures = 0;
   void Check() const;  // Throws InputError.
 };
 
@@ -27,31 +27,15 @@ struct CompletionEvalResult {
   std::vector<std::string> sample_ids;
   std::vector<double> cd_l1_x1000;  // Per sample, in the order of sample_ids.
   std::vector<double> cd_l2_x1000;
+  // The first `num_pictures` samples and their completions (the scores are the first entries of
+  // cd_l1_x1000 / cd_l2_x1000).
+  std::vector<CompletionSample> pictured_samples;
+  std::vector<Points> pictured_completions;
 };
 
 // Completes every sample of the split (object + context in the dataset's frame) and scores the
 // completion against the sample's full target. Throws InputError when the split is empty.
 CompletionEvalResult EvaluateCompletion(const CapcmModel& model, const DatasetReader& reader,
                                         const CompletionEvalOptions& options = {});
-
-// Side-by-side completions of several models on the same samples: one row per sample, one column
-// per model (the panels of RenderCompletion, captioned with the model's label and CD-L1 x1000).
-struct CompletionComparisonOptions {
-  std::string split = "test";  // "" = every sample.
-  int num_samples = 4;         // Spread evenly over the split (the first, ..., the last).
-  std::string title;           // Above the grid ("" = a colour legend).
-  void Check() const;          // Throws InputError.
-};
-struct LabelledCapcmModel {
-  std::string label;
-  const CapcmModel* model = nullptr;
-};
-// Throws InputError when there is no model, a model is null or the split is empty.
-Image CompareCompletions(const std::vector<LabelledCapcmModel>& models, const DatasetReader& reader,
-                         const CompletionComparisonOptions& options = {});
-
-// One panel: partial object black, context grey, completion red, ground truth green.
-Image RenderCompletion(const CompletionSample& sample, const Points& completion, int width = 320,
-                       int height = 320);
 
 }  // namespace caoa

@@ -11,9 +11,7 @@
 #include <set>
 
 #include "caoa/dataset/storage.h"
-#include "caoa/dataset/viewer.h"
 #include "caoa/geometry/primitives.h"
-#include "caoa/render/image.h"
 #include "caoa/sim/cad_library.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
@@ -258,27 +256,6 @@ TEST_F(S2cBuilderTest, SamplesHoldInstanceContextAndTargetOnThePosedCad) {
     splits_seen.insert(*splits.begin());
   }
   EXPECT_EQ(splits_seen.size(), 2u);
-
-  // The viewer: a legible montage with the three colours.
-  ViewDatasetOptions view;
-  view.dataset_dir = out.path();
-  view.out_png = out.File("view.png");
-  view.count = 6;
-  EXPECT_EQ(ViewDataset(view), 6);
-  const Image image = ReadPng(view.out_png);
-  EXPECT_GT(image.width(), 3 * view.viewer.width);
-  long long black = 0, green = 0, grey = 0;
-  for (const Rgb& pixel : image.pixels()) {
-    black += pixel == view.viewer.object_color;
-    green += pixel == view.viewer.target_color;
-    grey += pixel == view.viewer.context_color;
-  }
-  EXPECT_GT(black, 1000);
-  EXPECT_GT(green, 1000);
-  EXPECT_GT(grey, 1000);
-  if (const char* keep = std::getenv("CAOA_KEEP_VIEWER_PNG")) {
-    WritePng(keep, image);
-  }
 }
 
 TEST_F(S2cBuilderTest, SameSeedSameBytesWhateverTheSharding) {

@@ -9,6 +9,7 @@
 #include "caoa/capcm/train.h"
 #include "caoa/exe/commands.h"
 #include "caoa/nn/runtime.h"
+#include "caoa/pipeline/completion_pictures.h"
 #include "caoa/pipeline/learning_curves.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -82,9 +83,10 @@ int RunTrainCapcm(int argc, char** argv) {
 }
 
 int RunEvalCompletion(int argc, char** argv) {
-  std::string weights, data, name, out_json;
+  std::string weights, data, name, out_json, picture_path;
   int threads = 0;
   CompletionEvalOptions options;
+  options.num_pictures = 4;
   CLI::App app("Mean CD-L1 / CD-L2 (x1000) of a CAPCM model on a completion dataset split",
                "caoa eval-completion");
   app.add_option("--weights", weights, "weights.pt written by caoa train capcm")->required();
@@ -93,15 +95,18 @@ int RunEvalCompletion(int argc, char** argv) {
   app.add_option("--split", options.split, "split ('' = all)");
   app.add_option("--max-samples", options.max_samples, "samples evaluated (0 = all)");
   app.add_option("--batch-size", options.batch_size, "samples per batch");
-  app.add_option("--picture", options.picture_path, "PNG of the first completions");
+  app.add_option("--picture", picture_path, "PNG of the first completions");
   app.add_option("--pictures", options.num_pictures, "completions in the picture");
   app.add_option("--output-json", out_json, "write the metrics as JSON here");
   app.add_option("--threads", threads, "LibTorch threads (0 = all cores)");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  // Without a picture no sample is kept (a negative count still fails the options' check).
+  if (picture_path.empty() && options.num_pictures > 0) options.num_pictures = 0;
   ConfigureTorchThreads(threads);
   const CapcmModel model = CapcmModel::Load(weights);
   const DatasetReader reader = DatasetReader::Open(data, name);
   const CompletionEvalResult result = EvaluateCompletion(model, reader, options);
+  if (!picture_path.empty()) WriteEvaluatedCompletions(result, picture_path);
   std::printf("%d samples: CD-L1 x1000 %.3f, CD-L2 x1000 %.3f\n", result.num_samples,
               result.mean_cd_l1_x1000, result.mean_cd_l2_x1000);
   if (!out_json.empty()) {
@@ -109,7 +114,7 @@ int RunEvalCompletion(int argc, char** argv) {
                                      ", \"cd_l1_x1000\": ", result.mean_cd_l1_x1000,
                                      ", \"cd_l2_x1000\": ", result.mean_cd_l2_x1000, "}\n"));
   }
-  if (!options.picture_path.empty()) std::printf("wrote %s\n", options.picture_path.c_str());
+  if (!picture_path.empty()) std::printf("wrote %s\n", picture_path.c_str());
   return 0;
 }
 

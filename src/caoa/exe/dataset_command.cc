@@ -1,13 +1,13 @@
 // `caoa dataset s2c` and `caoa dataset view`: option parsing only; the work is in
-// caoa/dataset/s2c_builder.h and caoa/dataset/viewer.h.
+// caoa/dataset/s2c_builder.h and caoa/pipeline/dataset_pictures.h.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "caoa/dataset/s2c_builder.h"
-#include "caoa/dataset/viewer.h"
 #include "caoa/exe/commands.h"
+#include "caoa/pipeline/dataset_pictures.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/shard.h"

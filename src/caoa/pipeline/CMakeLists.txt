@@ -4,9 +4,12 @@
 caoa_add_library(caoa_pipeline
   SOURCES scan_objects.cc cad_pool.cc aligner.cc outputs.cc align_job.cc tiny_models.cc benchmark.cc
           pose_refinement.cc box_eval.cc learning_curves.cc model_assignment.cc object_size.cc segment_job.cc
+          completion_pictures.cc dataset_pictures.cc
   DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_sim caoa_segment caoa_io)
 caoa_add_test(caoa_pipeline_test SOURCES pipeline_test.cc DEPS caoa_pipeline TIMEOUT 600)
 caoa_add_test(caoa_model_assignment_test SOURCES model_assignment_test.cc DEPS caoa_pipeline)
+# The pictures of completions and of dataset samples (capcm/ and dataset/ do not draw).
+caoa_add_test(caoa_pictures_test SOURCES pictures_test.cc DEPS caoa_pipeline)
 caoa_add_test(caoa_box_eval_test SOURCES box_eval_test.cc DEPS caoa_pipeline)
 # Malformed weight files and checkpoints for every network loader (docs/reliability.md).
 caoa_add_test(caoa_malformed_weights_test SOURCES malformed_weights_test.cc

@@ -29,7 +29,7 @@ const std::map<std::string, std::set<std::string>>& AllowedIncludes() {
       {"segment", {"util", "geometry", "io"}},
       {"baseline", {"util", "geometry"}},
       {"nn", {"util", "geometry"}},
-      {"dataset", {"util", "geometry", "io", "render"}},
+      {"dataset", {"util", "geometry", "io"}},
       {"capcm", {"util", "geometry", "io", "nn", "dataset"}},
       {"align", {"util", "geometry", "io", "eval", "nn", "dataset"}},
       {"pipeline",

@@ -1,4 +1,4 @@
-#include "caoa/dataset/viewer.h"
+#include "caoa/pipeline/dataset_pictures.h"
 
 #include <algorithm>
 

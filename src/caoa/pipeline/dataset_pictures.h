@@ -1,5 +1,6 @@
-// Pictures of completion samples: object points black, context grey, target (the complete CAD
-// surface) green, one image per sample, several in a captioned montage (render/raster.h).
+// Pictures of completion samples (`caoa dataset view`): object points black, context grey, target
+// (the complete CAD surface) green, one image per sample, several in a captioned montage
+// (render/raster.h). Here rather than in dataset/, which does not draw.
 #pragma once
 
 #include <cstdint>
