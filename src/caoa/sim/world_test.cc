@@ -6,7 +6,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "caoa/eval/scan2cad_benchmark.h"
 #include "caoa/io/ply.h"
@@ -14,6 +17,7 @@
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
+#include "caoa/util/string.h"
 
 namespace caoa {
 namespace {
@@ -105,33 +109,49 @@ TEST(World, ResumeKeepsFinishedScenes) {
 // part-way: the old scene's marker (its S2C-Completion file, written last) must not vouch for the
 // new files, or --resume would keep a scene mixed from two runs. The worlds are generated in
 // child processes (the parent is killed nothing and forks before any generation of its own).
+// The one-scene world KilledRewriteIsNotKeptByResume generates, kills and resumes.
+WorldOptions OneSceneWorld(const std::string& out, int seed, bool resume) {
+  WorldOptions options = TinyWorld(out);
+  options.num_scenes = 1;
+  options.seed = seed;
+  options.write_library = false;
+  options.resume = resume;
+  return options;
+}
+
+constexpr char kChildWorldVariable[] = "CAOA_WORLD_TEST_CHILD";  // "<out>|<seed>|<resume 0/1>".
+
+// The child process of KilledRewriteIsNotKeptByResume: this test binary started again (fork +
+// exec) with kChildWorldVariable set. A forked copy of a process whose OpenMP / Open3D thread
+// pools earlier tests have started can hang in them, a fresh process cannot.
+TEST(World, ChildProcessOfTheKillTest) {
+  const char* spec = std::getenv(kChildWorldVariable);
+  if (spec == nullptr) GTEST_SKIP() << "runs only as the child of KilledRewriteIsNotKeptByResume";
+  const std::vector<std::string> fields = Split(spec, '|');
+  ASSERT_EQ(fields.size(), 3u) << spec;
+  GenerateWorld(OneSceneWorld(fields[0], std::stoi(fields[1]), fields[2] == "1"));
+}
+
+pid_t GenerateWorldInAChild(const std::string& out, int seed, bool resume = false) {
+  const std::string spec = out + "|" + std::to_string(seed) + "|" + (resume ? "1" : "0");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setenv(kChildWorldVariable, spec.c_str(), 1);
+    execl("/proc/self/exe", "world_test_child", "--gtest_filter=World.ChildProcessOfTheKillTest",
+          static_cast<char*>(nullptr));
+    _exit(127);  // exec failed.
+  }
+  return pid;
+}
+
 TEST(World, KilledRewriteIsNotKeptByResume) {
   ScopedTempDir dir, fresh;
-  auto options_with_seed = [](const std::string& out, int seed) {
-    WorldOptions options = TinyWorld(out);
-    options.num_scenes = 1;
-    options.seed = seed;
-    options.write_library = false;
-    return options;
-  };
-  auto run_in_child = [](const WorldOptions& options) {
-    const pid_t pid = fork();
-    if (pid == 0) {
-      try {
-        GenerateWorld(options);
-      } catch (...) {
-        _exit(1);
-      }
-      _exit(0);
-    }
-    return pid;
-  };
   const std::string scene = "scene9000_00";
   const std::string mesh = dir.File("scans/" + scene + "/" + scene + "_vh_clean_2.ply");
   const std::string marker = dir.File("s2c_completion/per_scene/s2c_v2_completion_" + scene +
                                       ".json");
   int status = 0;
-  const pid_t first = run_in_child(options_with_seed(dir.path(), 11));
+  const pid_t first = GenerateWorldInAChild(dir.path(), 11);
   ASSERT_EQ(waitpid(first, &status, 0), first);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   ASSERT_TRUE(FileExists(marker));
@@ -139,7 +159,7 @@ TEST(World, KilledRewriteIsNotKeptByResume) {
   ASSERT_EQ(stat(mesh.c_str(), &before), 0);
 
   // Rewrite with seed 12; kill as soon as the mesh is being replaced or has been.
-  const pid_t second = run_in_child(options_with_seed(dir.path(), 12));
+  const pid_t second = GenerateWorldInAChild(dir.path(), 12);
   bool killed = false;
   for (int polls = 0; polls < 20'000'000; ++polls) {
     if (waitpid(second, &status, WNOHANG) == second) break;
@@ -168,12 +188,10 @@ TEST(World, KilledRewriteIsNotKeptByResume) {
         << "the seed-11 marker vouches for a seed-12 mesh";
   }
   // --resume finishes the seed-12 scene: the same bytes as a fresh seed-12 world.
-  WorldOptions resume = options_with_seed(dir.path(), 12);
-  resume.resume = true;
-  const pid_t resumed = run_in_child(resume);
+  const pid_t resumed = GenerateWorldInAChild(dir.path(), 12, /*resume=*/true);
   ASSERT_EQ(waitpid(resumed, &status, 0), resumed);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  const pid_t reference = run_in_child(options_with_seed(fresh.path(), 12));
+  const pid_t reference = GenerateWorldInAChild(fresh.path(), 12);
   ASSERT_EQ(waitpid(reference, &status, 0), reference);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   for (const std::string suffix : {"_vh_clean_2.ply", ".aggregation.json",
