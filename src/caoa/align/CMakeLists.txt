@@ -4,6 +4,7 @@
 caoa_add_library(caoa_align
   SOURCES
     embedding_cache.cc
+    export_weights.cc
     point_prep.cc
     pose_eval.cc
     torch_ops.cc

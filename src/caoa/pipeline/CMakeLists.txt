@@ -4,6 +4,7 @@
 caoa_add_library(caoa_pipeline
   SOURCES scan_objects.cc cad_pool.cc aligner.cc outputs.cc align_job.cc benchmark.cc
           pose_refinement.cc box_eval.cc learning_curves.cc model_assignment.cc object_size.cc
+          align_train_jobs.cc
           segment_job.cc shipped_models.cc segmenter_masks.cc demo.cc box_check_job.cc
   DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_segment caoa_eval caoa_io
        caoa_nn)
@@ -13,6 +14,9 @@ set_property(SOURCE shipped_models.cc APPEND PROPERTY COMPILE_DEFINITIONS
   CAOA_DEFAULT_SEGMENTER="${PROJECT_SOURCE_DIR}/models/segmenter/segmenter.json")
 # The tests build their worlds with the simulator.
 caoa_add_test(caoa_pipeline_test SOURCES pipeline_test.cc DEPS caoa_pipeline caoa_tiny_models
+              caoa_sim TIMEOUT 600)
+# SEM / OCAM / retrieval training and pose evaluation jobs, and the export of their checkpoints.
+caoa_add_test(caoa_align_train_jobs_test SOURCES align_train_jobs_test.cc DEPS caoa_pipeline
               caoa_sim TIMEOUT 600)
 caoa_add_test(caoa_model_assignment_test SOURCES model_assignment_test.cc DEPS caoa_pipeline)
 caoa_add_test(caoa_box_eval_test SOURCES box_eval_test.cc DEPS caoa_pipeline)
