@@ -35,9 +35,10 @@ const std::map<std::string, std::set<std::string>>& AllowedIncludes() {
       {"pipeline",
        {"util", "geometry", "io", "render", "eval", "segment", "baseline", "nn", "dataset",
         "capcm", "align"}},
-      // The simulator generates worlds and synthetic datasets: it writes with io/ and dataset/
-      // and draws world pictures with render/, and nothing below it knows it exists.
-      {"sim", {"util", "geometry", "io", "render", "dataset"}},
+      // The simulator generates worlds and synthetic datasets: it writes with io/ and dataset/;
+      // caoa_simulate (the `caoa simulate` job) adds the world pictures (render/) and the
+      // annotation statistics of world.json (eval/). Nothing below it knows it exists.
+      {"sim", {"util", "geometry", "io", "render", "eval", "dataset"}},
       {"exe",
        {"util", "geometry", "io", "render", "eval", "segment", "baseline", "nn", "dataset",
         "capcm", "align", "pipeline", "sim"}},
