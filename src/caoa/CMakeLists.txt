@@ -15,8 +15,10 @@ foreach(module util geometry io eval render nn dataset sim capcm align baseline 
   endif()
 endforeach()
 
-# Test-only: tiny trained networks for the pipeline tests (above the libraries it trains with).
+# Test-only: tiny trained networks and a tiny simulated world with its dataset, for the tests
+# that train or align (above the libraries they use).
 if(CAOA_BUILD_TESTS)
   caoa_add_library(caoa_tiny_models SOURCES testing/tiny_models.cc
                    DEPS caoa_align caoa_capcm caoa_dataset)
+  caoa_add_library(caoa_tiny_world SOURCES testing/tiny_world.cc DEPS caoa_sim caoa_dataset)
 endif()

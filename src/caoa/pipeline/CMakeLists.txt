@@ -13,12 +13,12 @@ caoa_add_library(caoa_pipeline
 set_property(SOURCE shipped_models.cc APPEND PROPERTY COMPILE_DEFINITIONS
   CAOA_DEFAULT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models/caoa"
   CAOA_DEFAULT_SEGMENTER="${PROJECT_SOURCE_DIR}/models/segmenter/segmenter.json")
-# The tests build their worlds with the simulator.
+# The tests build their worlds with the simulator (testing/tiny_world.h).
 caoa_add_test(caoa_pipeline_test SOURCES pipeline_test.cc DEPS caoa_pipeline caoa_tiny_models
-              caoa_sim TIMEOUT 600)
+              caoa_tiny_world caoa_sim TIMEOUT 600)
 # SEM / OCAM / retrieval training and pose evaluation jobs, and the export of their checkpoints.
 caoa_add_test(caoa_align_train_jobs_test SOURCES align_train_jobs_test.cc DEPS caoa_pipeline
-              caoa_sim TIMEOUT 600)
+              caoa_tiny_world TIMEOUT 600)
 caoa_add_test(caoa_model_assignment_test SOURCES model_assignment_test.cc DEPS caoa_pipeline)
 # The pictures of completions and of dataset samples (capcm/ and dataset/ do not draw).
 caoa_add_test(caoa_pictures_test SOURCES pictures_test.cc DEPS caoa_pipeline)

@@ -10,8 +10,8 @@
 #include "caoa/dataset/s2c_builder.h"
 #include "caoa/dataset/storage.h"
 #include "caoa/io/cad_library.h"
-#include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
+#include "caoa/testing/tiny_world.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/progress.h"
@@ -46,21 +46,12 @@ class AlignTrainJobsTest : public ::testing::Test {
   static void SetUpTestSuite() {
     Progress::SetEnabled(false);
     dir_ = new ScopedTempDir();
-    WorldOptions world = NamedWorld("tiny", dir_->File("world"));
-    world.num_scenes = 2;
-    world.scan.num_frames = 24;
-    world.room.fixed_object_count = 6;
-    GenerateWorld(world);
-    FinalizeWorld(dir_->File("world"));
-    S2cBuildOptions dataset;
-    dataset.scans_dir = dir_->File("world/scans");
-    dataset.annotations = dir_->File("world/s2c_completion/per_scene");
-    dataset.cad_root = dir_->File("world/shapenet");
-    dataset.out_dir = dir_->File("dataset");
-    dataset.name = "tiny";
-    dataset.target_points = 256;
-    dataset.test_fraction = 0.5;
-    BuildS2cDataset(dataset);
+    TinyWorldOptions world;
+    world.world_dir = dir_->File("world");
+    world.dataset_dir = dir_->File("dataset");
+    world.target_points = 256;
+    world.test_fraction = 0.5;
+    BuildTinyWorldAndDataset(world);
 
     SemTrainJobOptions sem;
     sem.data = Data();

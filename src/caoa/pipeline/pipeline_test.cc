@@ -26,8 +26,8 @@
 #include "caoa/render/color.h"
 #include "caoa/render/image.h"
 #include "caoa/sim/cad_generator.h"
-#include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
+#include "caoa/testing/tiny_world.h"
 #include "caoa/testing/tiny_models.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -43,20 +43,10 @@ class PipelineTest : public ::testing::Test {
   static void SetUpTestSuite() {
     Progress::SetEnabled(false);
     dir_ = new ScopedTempDir();
-    WorldOptions world = NamedWorld("tiny", dir_->File("world"));
-    world.num_scenes = 2;
-    world.scan.num_frames = 24;
-    world.room.fixed_object_count = 6;
-    GenerateWorld(world);
-    FinalizeWorld(dir_->File("world"));
-    S2cBuildOptions dataset;
-    dataset.scans_dir = dir_->File("world/scans");
-    dataset.annotations = dir_->File("world/s2c_completion/per_scene");
-    dataset.cad_root = dir_->File("world/shapenet");
-    dataset.out_dir = dir_->File("dataset");
-    dataset.name = "tiny";
-    dataset.target_points = 1024;
-    BuildS2cDataset(dataset);
+    TinyWorldOptions world;
+    world.world_dir = dir_->File("world");
+    world.dataset_dir = dir_->File("dataset");
+    BuildTinyWorldAndDataset(world);
     TinyModelOptions models;
     models.dataset_dir = dir_->File("dataset");
     models.dataset_name = "tiny";

@@ -5,6 +5,7 @@
 
 #include "caoa/dataset/storage.h"
 #include "caoa/io/cad_library.h"
+#include "caoa/io/json.h"
 #include "caoa/sim/sn_indoor.h"
 #include "caoa/sim/synthetic_dataset.h"
 #include "caoa/util/check.h"
@@ -55,8 +56,10 @@ size_t BuildSyntheticDataset(const SyntheticDatasetOptions& options) {
   writer_options.shard = options.shard;
   writer_options.kind = options.kind;
   writer_options.seed = options.seed;
-  writer_options.options_json = StrCat("{\"generator\":", generator_json, ",\"difficulty\":\"",
-                                       options.difficulty, "\",\"models\":", entries.size(), "}");
+  const Json generator_options = {{"generator", ParseJsonText(generator_json, "generator options")},
+                                   {"difficulty", options.difficulty},
+                                   {"models", entries.size()}};
+  writer_options.options_json = generator_options.dump();
   const std::string manifest = ShardManifestPath(options.out_dir, options.name, options.shard);
   // The seed is recorded beside the options, not in them: a shard of another seed is rebuilt.
   if (options.resume && IsCompleteShard(manifest, writer_options.options_json) &&
@@ -105,9 +108,11 @@ size_t BuildSyntheticDataset(const SyntheticDatasetOptions& options) {
     progress.Advance(1, StrCat(writer.num_samples(), " samples"));
   }
   progress.Finish();
-  writer.Commit(StrCat("{\"samples\":", writer.num_samples(), ",\"models\":", owned,
-                       ",\"skipped_models\":", failed_views, ",\"unreadable_models\":", unreadable,
-                       "}"));
+  const Json report = {{"samples", writer.num_samples()},
+                       {"models", owned},
+                       {"skipped_models", failed_views},
+                       {"unreadable_models", unreadable}};
+  writer.Commit(report.dump());
   std::printf("wrote %zu samples of %zu models to %s\n", writer.num_samples(), owned,
               manifest.c_str());
   if (failed_views + unreadable > 0) {
