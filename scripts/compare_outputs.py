@@ -1,15 +1,15 @@
 #!/usr/bin/env python3
 """compare_outputs.py A B (scripts/refactor_outputs.sh): files under A that differ in B, ignoring timing-only content.
 JSON: keys naming times/commands dropped; CSV: a 'seconds' column dropped; LibTorch archives
-(.pt/.ckpt): with --caoa BIN, the kind, options, epoch and parameter fingerprint that
-`caoa weights-info` prints (the file layout may differ: legacy and current checkpoints hold the
-same network); without it, the multiset of tensor data blobs (the optimizer's state keys are
-pointer addresses, so the bytes differ between two runs of one binary). Logs and demo.txt are
-skipped. Usage: compare_outputs.py [--caoa BIN] A B"""
-import hashlib, io, json, os, re, subprocess, sys, zipfile
+(.pt/.ckpt): the kind, options, epoch, tensor count and parameter fingerprint that
+`caoa weights-info` prints (their bytes differ between two runs of one binary: the epoch history
+holds seconds and the optimizer's state keys are pointer addresses; legacy and current layouts
+of one network compare equal). Logs and demo.txt are skipped.
+Usage: compare_outputs.py --caoa BIN A B"""
+import json, os, re, subprocess, sys
 args = sys.argv[1:]
-CAOA = None
-if args[:1] == ['--caoa']: CAOA, args = args[1], args[2:]
+if len(args) != 4 or args[0] != '--caoa': sys.exit('usage: compare_outputs.py --caoa BIN A B')
+CAOA, args = args[1], args[2:]
 A, B = args[0].rstrip('/'), args[1].rstrip('/')
 SKIP_DIRS = {'bench_work'}
 TIME_KEY = re.compile(r'(seconds|_s$|time|command|elapsed|rate|peak_rss|rss|date|created|host|_ms$)', re.I)
@@ -22,10 +22,6 @@ def network(p):
     out = subprocess.run([CAOA, 'weights-info', p], capture_output=True, text=True, check=True).stdout
     keep = ('kind:', 'options:', 'epoch:', 'fingerprint:', 'tensors:')
     return [l.strip() for l in out.splitlines() if l.strip().startswith(keep)]
-def blobs(p):
-    if CAOA: return network(p)
-    with zipfile.ZipFile(p) as z:
-        return sorted(hashlib.md5(z.read(n)).hexdigest() for n in z.namelist() if '/data/' in n)
 def markdown(p):
     # Timing tables (a heading naming runtime) and the command line (folder names) are left out.
     kept, timing = [], False
@@ -48,13 +44,11 @@ for root, dirs, files in os.walk(A):
         if not os.path.exists(pb): print('MISSING', rel); bad += 1; continue
         try:
             if f.endswith('.json'): same = strip(json.load(open(pa))) == strip(json.load(open(pb)))
-            elif f.endswith(('.pt', '.ckpt')): same = blobs(pa) == blobs(pb)
+            elif f.endswith(('.pt', '.ckpt')): same = network(pa) == network(pb)
             elif f.endswith('.md'): same = markdown(pa) == markdown(pb)
             elif f.endswith('.csv') and 'log' in f: same = csv_rows(pa) == csv_rows(pb)
             else: same = open(pa, 'rb').read() == open(pb, 'rb').read()
         except Exception as e: same = False; print('ERROR', rel, e)
-        if not same and rel == 'capcm/checkpoint.pt':
-            print('differs (expected: its training history holds epoch seconds)', rel); continue
         if not same: print('DIFFERS', rel); bad += 1
 for root, dirs, files in os.walk(B):
     dirs[:] = [d for d in dirs if d not in SKIP_DIRS]

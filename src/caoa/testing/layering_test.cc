@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "caoa/testing/testing.h"
+
 namespace caoa {
 namespace {
 
@@ -133,15 +135,14 @@ TEST(Layering, TheRulesHaveNoCycle) {
 
 TEST(Layering, ACheckerSeesAForbiddenInclude) {
   // The checker itself: a library file of io/ that includes sim/ is reported with its line.
-  const fs::path root = fs::temp_directory_path() / "caoa_layering_test";
-  fs::remove_all(root);
+  ScopedTempDir dir;
+  const fs::path root = dir.path();
   fs::create_directories(root / "src" / "caoa" / "io");
   std::ofstream(root / "src" / "caoa" / "io" / "bad.cc")
       << "// A file breaking the rule.\n#include \"caoa/geometry/types.h\"\n"
          "#include \"caoa/sim/world.h\"\n#include <torch/torch.h>\n";
   std::ofstream(root / "src" / "caoa" / "io" / "bad_test.cc") << "#include \"caoa/sim/world.h\"\n";
   const std::vector<Violation> violations = LayerViolations(root);
-  fs::remove_all(root);
   ASSERT_EQ(violations.size(), 2u);
   EXPECT_EQ(violations[0].file, "io/bad.cc");
   EXPECT_EQ(violations[0].line, 3);
