@@ -133,12 +133,20 @@ TEST(World, ChildProcessOfTheKillTest) {
 }
 
 pid_t GenerateWorldInAChild(const std::string& out, int seed, bool resume = false) {
-  const std::string spec = out + "|" + std::to_string(seed) + "|" + (resume ? "1" : "0");
+  // Everything the child needs is built before fork(): between fork and exec only
+  // async-signal-safe calls (execve, _exit), no allocation.
+  const std::string variable = std::string(kChildWorldVariable) + "=" + out + "|" +
+                               std::to_string(seed) + "|" + (resume ? "1" : "0");
+  std::vector<char*> environment;
+  for (char** entry = environ; *entry != nullptr; ++entry) environment.push_back(*entry);
+  environment.push_back(const_cast<char*>(variable.c_str()));
+  environment.push_back(nullptr);
+  char name[] = "world_test_child";
+  char filter[] = "--gtest_filter=World.ChildProcessOfTheKillTest";
+  char* const arguments[] = {name, filter, nullptr};
   const pid_t pid = fork();
   if (pid == 0) {
-    setenv(kChildWorldVariable, spec.c_str(), 1);
-    execl("/proc/self/exe", "world_test_child", "--gtest_filter=World.ChildProcessOfTheKillTest",
-          static_cast<char*>(nullptr));
+    execve("/proc/self/exe", arguments, environment.data());
     _exit(127);  // exec failed.
   }
   return pid;
