@@ -39,6 +39,9 @@ find_package(Torch REQUIRED)
 set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
 find_package(PCL 1.13 REQUIRED QUIET COMPONENTS common kdtree search features)
 unset(CMAKE_DISABLE_FIND_PACKAGE_VTK)
+# VTK itself, for one filter: the isosurface of the CAD pool's distance fields
+# (src/caoa/geometry/isosurface.h; only caoa_isosurface links it).
+find_package(VTK 9 REQUIRED COMPONENTS FiltersCore CommonDataModel CommonCore)
 message(STATUS "Found PCL ${PCL_VERSION}: ${PCL_LIBRARIES}")
 
 include(cmake/CaoaHelpers.cmake)

@@ -2,7 +2,7 @@
 caoa_add_library(caoa_exe_lib
   SOURCES commands.cc eval_command.cc simulate_command.cc dataset_command.cc
           dataset_synthetic_command.cc align_train_command.cc capcm_command.cc align_command.cc
-          segment_command.cc
+          segment_command.cc library_command.cc
   DEPS caoa_eval caoa_sim caoa_simulate caoa_render caoa_dataset caoa_align caoa_capcm caoa_nn
        caoa_pipeline caoa_segment CLI11::CLI11)
 

@@ -48,6 +48,7 @@ const std::vector<Command>& AllCommands() {
        "Build completion datasets: s2c | sn-indoor | pcn | shapenet55 | shapenet34 | view",
        RunDataset},
       {"train", "Train a network: capcm | sem | ocam | retrieval | segmenter", RunTrain},
+      {"library", "CAD libraries: import-vox (the real Scan2CAD pool) | mesh-error", RunLibrary},
       {"segment", "Instance masks from the built-in segmenter (ScanNet prediction format)",
        RunSegment},
       {"eval-segmenter", "Instance AP, recall and category confusions of a segmenter on a world",

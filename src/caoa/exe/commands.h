@@ -31,6 +31,9 @@ struct Command {
 };
 
 const std::vector<Command>& AllCommands();
+// Runs the subcommand of a group (`caoa dataset <kind>`, `caoa train <kind>`, ...) named by argv[1].
+int RunSubcommand(const std::string& group, const std::vector<Command>& subcommands, int argc,
+                  char** argv);
 
 // Dispatches `caoa <command> [options]`; catches every exception.
 int RunCommandLine(int argc, char** argv);
@@ -42,6 +45,7 @@ int RunSimulate(int argc, char** argv);
 int RunGtToCsv(int argc, char** argv);
 int RunDataset(int argc, char** argv);  // Dispatches to the kinds below.
 int RunTrain(int argc, char** argv);    // sem | ocam | retrieval.
+int RunLibrary(int argc, char** argv);  // import-vox | mesh-error.
 int RunDatasetS2c(int argc, char** argv);
 int RunDatasetView(int argc, char** argv);
 int RunDatasetSynthetic(DatasetKind kind, int argc, char** argv);

@@ -122,23 +122,32 @@ void ComputeModelBox(CadModel* model) {
   model->bbox_center = box.Center();
 }
 
-void WriteCadLibrary(const std::string& root, const std::vector<CadModel>& models) {
-  CreateDirectories(root);
+std::string CadModelFolder(const std::string& root, const std::string& synset,
+                           const std::string& model_id) {
+  return ModelFolder(root, synset, model_id);
+}
+
+void WriteCadModelFiles(const std::string& root, const CadModel& model,
+                        const std::string& obj_comment) {
+  CAOA_CHECK(IsSafePathComponent(model.synset) && IsSafePathComponent(model.model_id))
+      << "bad model key " << model.Key();
+  const std::string folder = ModelFolder(root, model.synset, model.model_id);
+  CreateDirectories(folder);
+  WriteObj(JoinPaths(folder, kObjFileName), model.mesh, obj_comment);
+  const Aabb box = Aabb::FromPoints(model.mesh.vertices);
+  const Json meta = {{"id", model.model_id},
+                     {"numVertices", model.mesh.NumVertices()},
+                     {"min", VectorJson(box.min)},
+                     {"max", VectorJson(box.max)},
+                     {"centroid", VectorJson(Centroid(model.mesh.vertices))}};
+  WriteJsonFile(JoinPaths(folder, kMetaFileName), meta, -1);
+}
+
+void WriteCadLibraryIndex(const std::string& root, const std::vector<CadModel>& models) {
   Json index = Json::array();
   for (const CadModel& model : models) {
     CAOA_CHECK(IsSafePathComponent(model.synset) && IsSafePathComponent(model.model_id))
         << "bad model key " << model.Key();
-    const std::string folder = ModelFolder(root, model.synset, model.model_id);
-    CreateDirectories(folder);
-    WriteObj(JoinPaths(folder, kObjFileName), model.mesh,
-             "caoa procedural CAD model " + model.Key() + " " + model.variant);
-    const Aabb box = Aabb::FromPoints(model.mesh.vertices);
-    const Json meta = {{"id", model.model_id},
-                       {"numVertices", model.mesh.NumVertices()},
-                       {"min", VectorJson(box.min)},
-                       {"max", VectorJson(box.max)},
-                       {"centroid", VectorJson(Centroid(model.mesh.vertices))}};
-    WriteJsonFile(JoinPaths(folder, kMetaFileName), meta, -1);
     index.push_back({{"synset", model.synset},
                      {"model_id", model.model_id},
                      {"category", model.category},
@@ -148,8 +157,16 @@ void WriteCadLibrary(const std::string& root, const std::vector<CadModel>& model
                      {"bbox", VectorJson(model.bbox_half_extent)},
                      {"center", VectorJson(model.bbox_center)}});
   }
-  // Written last, so that an index never lists a model whose files are not complete.
   WriteJsonFile(JoinPaths(root, kIndexFileName), index, 1);
+}
+
+void WriteCadLibrary(const std::string& root, const std::vector<CadModel>& models) {
+  CreateDirectories(root);
+  for (const CadModel& model : models) {
+    WriteCadModelFiles(root, model, "caoa procedural CAD model " + model.Key() + " " + model.variant);
+  }
+  // Written last, so that an index never lists a model whose files are not complete.
+  WriteCadLibraryIndex(root, models);
 }
 
 std::vector<CadLibraryEntry> ListCadLibrary(const std::string& root) {

@@ -40,6 +40,14 @@ void ComputeModelBox(CadModel* model);
 // `<root>/caoa_library.json` with id, synset, category, variant, symmetry, split and box of each
 // model. All writes atomic.
 void WriteCadLibrary(const std::string& root, const std::vector<CadModel>& models);
+// Its two parts, for writers that add models one at a time (`caoa library import-vox`): one
+// model's OBJ + JSON (atomic each), and the index of `models` (their meshes are not used).
+void WriteCadModelFiles(const std::string& root, const CadModel& model,
+                        const std::string& obj_comment);
+void WriteCadLibraryIndex(const std::string& root, const std::vector<CadModel>& models);
+// <root>/<synset>/<id>/models, the folder of a model's files.
+std::string CadModelFolder(const std::string& root, const std::string& synset,
+                           const std::string& model_id);
 
 // A CAD library on disk: the caoa index when present, otherwise every
 // <synset>/<id>/models/model_normalized.obj below `root` (real ShapeNet; symmetry then unknown =

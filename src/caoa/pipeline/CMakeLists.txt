@@ -6,9 +6,9 @@ caoa_add_library(caoa_pipeline
           pose_refinement.cc box_eval.cc learning_curves.cc model_assignment.cc object_size.cc
           align_train_jobs.cc
           segment_job.cc shipped_models.cc segmenter_masks.cc demo.cc box_check_job.cc
-          completion_pictures.cc dataset_pictures.cc
+          completion_pictures.cc dataset_pictures.cc vox_pool.cc
   DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_segment caoa_eval caoa_io
-       caoa_nn)
+       caoa_nn caoa_vox_mesh)
 # DefaultModelsDir / DefaultSegmenterPath (shipped_models.h): the models/ of this source tree.
 set_property(SOURCE shipped_models.cc APPEND PROPERTY COMPILE_DEFINITIONS
   CAOA_DEFAULT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models/caoa"
