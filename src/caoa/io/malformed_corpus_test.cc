@@ -18,6 +18,7 @@
 #include "caoa/io/prediction_csv.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/io/scannet.h"
+#include "caoa/io/vox.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -40,6 +41,7 @@ const std::vector<CorpusReader>& CorpusReaders() {
       {"ply", [](const std::string& p) { ReadPlyMesh(p); }},
       {"ply_point_cloud", [](const std::string& p) { ReadPlyPointCloud(p); }},
       {"obj", [](const std::string& p) { ReadObj(p); }},
+      {"vox", [](const std::string& p) { ReadVox(p); }},
       {"json", [](const std::string& p) { ReadJsonFile(p); }},
       {"scan2cad_annotations", [](const std::string& p) { ReadFullAnnotations(p); }},
       {"s2c_scene", [](const std::string& p) { ReadS2cScene(p); }},

@@ -9,6 +9,7 @@
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
+#include "caoa/util/string.h"
 
 namespace caoa {
 namespace {
@@ -124,29 +125,49 @@ TEST(Vox, ModelFrameFromBoxPutsTheBoxCentreAtIndex16) {
   EXPECT_THROW(ModelFrameFromBox(grid, center, Eigen::Vector3d::Zero()), Error);
 }
 
-// The six pool models whose real OBJ is in shared/data/real/shapenet: the README's header facts.
-TEST(Vox, RealPoolFilesHaveTheDocumentedHeader) {
+// Every one of the pool's 3,184 files, streamed out of the tarball (tar -O, split by the sizes
+// that tar -tv lists): the README's facts on the whole pool.
+TEST(Vox, EveryRealPoolFileReadsWithTheDocumentedHeader) {
   CAOA_REQUIRE_REAL_DATA();
   const std::string tarball = RealDataDir() + "/scan2cad_cads/shapenet_vox32.tar.xz";
   ScopedTempDir dir;
-  const char* kMember = "dim32/03001627/bdc892547cceb2ef34dedfee80b7006.vox";
-  const CommandResult untar =
-      RunShellCommand("tar -xJf '" + tarball + "' -C '" + dir.path() + "' " + kMember);
+  const CommandResult untar = RunShellCommand("tar -tvJf '" + tarball + "' > '" +
+                                              dir.File("list.txt") + "' && tar -xJOf '" + tarball +
+                                              "' > '" + dir.File("all.bin") + "'");
   ASSERT_EQ(untar.exit_code, 0) << untar.output;
-  const std::string path = dir.File(kMember);
-  EXPECT_EQ(FileSize(path), 131152u);
-  const VoxGrid grid = ReadVox(path);
-  EXPECT_EQ(grid.dims, Eigen::Vector3i::Constant(32));
+  const std::string all = ReadFileToString(dir.File("all.bin"));
+  size_t offset = 0, files = 0, negative = 0;
+  float largest = 0.0f;
+  std::string first_header;
+  for (const std::string& line : Split(ReadFileToString(dir.File("list.txt")), '\n')) {
+    const std::vector<std::string> fields = SplitWhitespace(line);
+    if (fields.size() < 6 || fields[0][0] != '-') continue;  // Folders.
+    const size_t size = std::stoul(fields[2]);
+    const std::string name = fields.back();
+    ASSERT_LE(offset + size, all.size());
+    const std::string bytes = all.substr(offset, size);
+    offset += size;
+    const VoxGrid grid = ParseVox(bytes, name);
+    ++files;
+    EXPECT_EQ(size, 131152u) << name;
+    EXPECT_EQ(grid.dims, Eigen::Vector3i::Constant(32)) << name;
+    if (first_header.empty()) first_header = bytes.substr(0, 80);
+    EXPECT_EQ(bytes.substr(0, 80), first_header) << name << ": another header";
+    for (float d : grid.distances) {
+      largest = std::max(largest, std::abs(d));
+      negative += d < 0.0f;
+    }
+  }
+  EXPECT_EQ(offset, all.size());
+  EXPECT_EQ(files, 3184u);
+  EXPECT_NEAR(largest, 1.94f, 0.005f);
+  EXPECT_EQ(negative, 64767u);  // 0.062 % of the voxels (README).
+  const VoxGrid grid = ParseVox(first_header + std::string(32768 * 4, '\0'), "header");
   EXPECT_NEAR(grid.voxel_size, 1.0 / 14.0, 1e-7);
   for (int axis = 0; axis < 3; ++axis) {
     EXPECT_NEAR(grid.grid_to_world(axis, axis), 1.0 / 14.0, 1e-7);
     EXPECT_NEAR(grid.grid_to_world(axis, 3), -1.0625, 1e-7);
   }
-  EXPECT_EQ(grid.distances.size(), 32768u);
-  float largest = 0.0f;
-  for (float d : grid.distances) largest = std::max(largest, std::abs(d));
-  EXPECT_LE(largest, 1.94f);
-  EXPECT_GT(largest, 0.5f);
 }
 
 }  // namespace

@@ -26,3 +26,5 @@ caoa_add_test(caoa_box_eval_test SOURCES box_eval_test.cc DEPS caoa_pipeline)
 # Malformed weight files and checkpoints for every network loader (docs/reliability.md).
 caoa_add_test(caoa_malformed_weights_test SOURCES malformed_weights_test.cc
   DEPS caoa_align caoa_capcm caoa_segment TIMEOUT 300)
+# `caoa library import-vox` / `mesh-error` (real pool files from shared/data/real when present).
+caoa_add_test(caoa_vox_pool_test SOURCES vox_pool_test.cc DEPS caoa_pipeline)
