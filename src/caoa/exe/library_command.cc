@@ -65,10 +65,13 @@ int RunLibraryMeshError(int argc, char** argv) {
   app.add_flag("--no-projection", no_projection, "the raw isosurface shell");
   app.add_option("--samples", options.samples, "surface samples per mesh");
   app.add_option("--seed", options.seed, "sampling seed");
+  std::string picture;
+  app.add_option("--picture", picture, "also a PNG of every real mesh beside its pool mesh");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.mesh.project_to_surface = !no_projection;
   const std::vector<VoxMeshError> errors = MeasureVoxMeshErrors(options);
   WriteVoxMeshErrors(options, errors);
+  if (!picture.empty()) WriteVoxMeshPicture(options, errors, picture);
   double worst = 0.0, sum = 0.0;
   for (const VoxMeshError& e : errors) {
     worst = std::max(worst, e.chamfer_l1 / e.diagonal);

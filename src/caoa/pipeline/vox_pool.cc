@@ -12,6 +12,9 @@
 #include "caoa/io/json.h"
 #include "caoa/io/obj.h"
 #include "caoa/io/scan2cad.h"
+#include "caoa/render/image.h"
+#include "caoa/render/montage.h"
+#include "caoa/render/raster.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
@@ -363,6 +366,49 @@ void WriteVoxMeshErrors(const VoxMeshErrorOptions& options,
   }
   WriteJsonFile(JoinPaths(options.out, "mesh_error.json"), json, 1);
   WriteFileAtomic(JoinPaths(options.out, "mesh_error.md"), md.str());
+}
+
+namespace {
+
+// A mesh in the ShapeNet frame (+Y up) seen from the front left, a little above.
+Image RenderModel(const TriangleMesh& mesh, const Aabb& frame_box, Rgb color, int size) {
+  RenderScene scene;
+  scene.AddMesh(mesh, color);
+  FramingOptions framing;
+  framing.up = Eigen::Vector3f::UnitY();
+  // Azimuth measured from +Z (the ShapeNet back) towards +X: 215 degrees looks at the front left.
+  return scene.Render(AutoFrame(frame_box, 215.0f, 20.0f, size, size, framing));
+}
+
+}  // namespace
+
+void WriteVoxMeshPicture(const VoxMeshErrorOptions& options, const std::vector<VoxMeshError>& errors,
+                         const std::string& png_path, int cell_pixels) {
+  std::map<std::string, VoxPoolEntry> pool;
+  for (const VoxPoolEntry& entry : ListVoxPool(options.vox_root, options.index_csv)) {
+    pool.emplace(entry.Key(), entry);
+  }
+  std::vector<Image> cells;
+  std::vector<std::string> captions;
+  for (const VoxMeshError& error : errors) {
+    const TriangleMesh real_mesh = ReadObj(error.real_mesh);
+    const Aabb real_box = BoxOfUsedVertices(real_mesh);
+    const VoxGrid grid = ReadVox(pool.at(error.key).vox_path);
+    // The picture shows shape, so both meshes are framed by the real mesh's box.
+    const VoxModelFrame frame = ModelFrameFromBox(grid, real_box.Center().cast<double>(),
+                                                  (0.5f * real_box.Extent()).cast<double>());
+    const TriangleMesh vox_mesh = ModelMeshFromVox(grid, frame, options.mesh, pool.at(error.key).vox_path);
+    cells.push_back(RenderModel(real_mesh, real_box, colors::kLightGray, cell_pixels));
+    cells.push_back(RenderModel(vox_mesh, real_box, Rgb(120, 160, 230), cell_pixels));
+    captions.push_back(error.key.substr(0, 17) + " real");
+    captions.push_back("vox " + Fixed(100.0 * error.chamfer_l1 / error.diagonal, 2) + "%");
+  }
+  MontageOptions montage;
+  montage.columns = 8;
+  montage.caption_scale = 1;
+  montage.title = "real ShapeNet mesh (grey) | pool isosurface (blue), Chamfer-L1 in % of the diagonal";
+  montage.title_scale = 2;
+  WritePng(png_path, Compose(cells, captions, montage));
 }
 
 }  // namespace caoa

@@ -93,5 +93,9 @@ std::vector<VoxMeshError> MeasureVoxMeshErrors(const VoxMeshErrorOptions& option
 // <out>/mesh_error.md (a table, one row per model) and mesh_error.json.
 void WriteVoxMeshErrors(const VoxMeshErrorOptions& options,
                         const std::vector<VoxMeshError>& errors);
+// A PNG montage: each real mesh beside its pool mesh, captioned with the error.
+void WriteVoxMeshPicture(const VoxMeshErrorOptions& options,
+                         const std::vector<VoxMeshError>& errors, const std::string& png_path,
+                         int cell_pixels = 200);
 
 }  // namespace caoa
