@@ -33,7 +33,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   caoa_fuzz::WriteBytes(path, data, size);
   try {
     for (const caoa::CadLibraryEntry& entry : caoa::ListCadLibrary(root)) {
-      CAOA_FUZZ_ASSERT(entry.split == "train" || entry.split == "test");
+      CAOA_FUZZ_ASSERT(entry.split == "train" || entry.split == "val" || entry.split == "test");
+      CAOA_FUZZ_ASSERT(entry.appearances >= 0 && entry.conflicts >= 0 &&
+                       entry.conflicts <= entry.appearances);
       const caoa::CadModel model = caoa::LoadCadModel(entry);
       model.mesh.Check();
     }

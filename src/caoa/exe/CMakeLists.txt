@@ -2,14 +2,15 @@
 caoa_add_library(caoa_exe_lib
   SOURCES commands.cc eval_command.cc simulate_command.cc dataset_command.cc
           dataset_synthetic_command.cc align_train_command.cc capcm_command.cc align_command.cc
-          segment_command.cc
+          segment_command.cc library_command.cc
   DEPS caoa_eval caoa_sim caoa_simulate caoa_render caoa_dataset caoa_align caoa_capcm caoa_nn
        caoa_pipeline caoa_segment CLI11::CLI11)
 
 add_executable(caoa caoa.cc)
 target_link_libraries(caoa PRIVATE caoa_exe_lib)
 set_target_properties(caoa PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-caoa_add_test(caoa_exe_test SOURCES caoa_test.cc eval_command_test.cc DEPS caoa_exe_lib)
+caoa_add_test(caoa_exe_test SOURCES caoa_test.cc eval_command_test.cc library_command_test.cc
+              DEPS caoa_exe_lib)
 if(CAOA_BUILD_TESTS)
   target_compile_definitions(caoa_exe_test PRIVATE CAOA_BINARY="$<TARGET_FILE:caoa>")
 endif()

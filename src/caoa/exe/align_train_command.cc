@@ -7,6 +7,7 @@
 
 #include "caoa/align/export_weights.h"
 #include "caoa/exe/commands.h"
+#include "caoa/exe/library_command.h"
 #include "caoa/nn/checkpoint.h"
 #include "caoa/pipeline/align_train_jobs.h"
 #include "caoa/util/file.h"
@@ -44,6 +45,7 @@ void AddDataOptions(CLI::App* app, AlignDataOptions* data, bool needs_dataset) {
                     "use at most this many samples per split (0 = all)");
   }
   app->add_option("--cad-points", data->cad_points, "CAD surface samples per model");
+  AddCadLabelOptions(app, &data->labels);
 }
 
 }  // namespace
@@ -59,8 +61,12 @@ int RunTrainSem(int argc, char** argv) {
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   if (four_class) options.train.model.task = SemTask::kFourClass;
   const SemTrainJobResult result = RunSemTrainJob(options);
+  std::printf("%s", result.labels.c_str());
+  std::printf(
+      "SEM: %d labelled train models, %d labelled held-out models, %d unlabelled left out\n",
+      result.train_models, result.heldout_models, result.unlabelled_models);
   if (result.validation.count == 0) {
-    std::printf("SEM: no test samples (no library model in the test split): not evaluated\n");
+    std::printf("SEM: no test samples (no labelled held-out library model): not evaluated\n");
   } else {
     std::printf("SEM on %d held-out models: accuracy %.2f%%, F1 %.2f%%\n", result.validation.count,
                 100 * result.validation.accuracy, 100 * result.validation.f1);
@@ -81,6 +87,7 @@ int RunTrainOcam(int argc, char** argv) {
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.train.loss.use_chamfer = !no_chamfer;
   const OcamTrainJobResult result = RunOcamTrainJob(options);
+  std::printf("%s", result.labels.c_str());
   // ToString says "no test samples: not evaluated" when the split is empty.
   std::printf("OCAM on the test split: %s\n", result.validation.ToString().c_str());
   return 0;
@@ -94,6 +101,7 @@ int RunTrainRetrieval(int argc, char** argv) {
   AddLoopOptions(&app, &options.train.loop);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   const RetrievalTrainJobResult result = RunRetrievalTrainJob(options);
+  std::printf("%s", result.labels.c_str());
   if (result.pools.empty()) {
     std::printf("retrieval: no test samples: not evaluated\n");
     return 0;

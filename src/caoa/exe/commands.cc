@@ -7,6 +7,7 @@
 #include "caoa/exe/align_command.h"
 #include "caoa/exe/align_train_command.h"
 #include "caoa/exe/capcm_command.h"
+#include "caoa/exe/library_command.h"
 #include "caoa/exe/segment_command.h"
 #include "caoa/nn/runtime.h"
 #include "caoa/util/check.h"
@@ -48,6 +49,8 @@ const std::vector<Command>& AllCommands() {
        "Build completion datasets: s2c | sn-indoor | pcn | shapenet55 | shapenet34 | view",
        RunDataset},
       {"train", "Train a network: capcm | sem | ocam | retrieval | segmenter", RunTrain},
+      {"library", "CAD library commands: label (Scan2CAD symmetry labels, ScanNet splits)",
+       RunLibrary},
       {"segment", "Instance masks from the built-in segmenter (ScanNet prediction format)",
        RunSegment},
       {"eval-segmenter", "Instance AP, recall and category confusions of a segmenter on a world",

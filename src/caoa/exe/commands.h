@@ -31,6 +31,9 @@ struct Command {
 };
 
 const std::vector<Command>& AllCommands();
+// `caoa <group> <kind> [options]`: runs the kind named by argv[1] (usage with no kind).
+int RunSubcommand(const std::string& group, const std::vector<Command>& subcommands, int argc,
+                  char** argv);
 
 // Dispatches `caoa <command> [options]`; catches every exception.
 int RunCommandLine(int argc, char** argv);

@@ -97,8 +97,11 @@ std::string* DataCli::broken_key_ = nullptr;
 TEST(DataCliHelp, NoHelpTextRepeatsItsShownDefault) {
   std::vector<std::string> commands;
   for (const Command& command : AllCommands()) {
-    if (command.name != "dataset" && command.name != "train") commands.push_back(command.name);
+    if (command.name != "dataset" && command.name != "train" && command.name != "library") {
+      commands.push_back(command.name);
+    }
   }
+  commands.push_back("library label");
   for (const char* kind : {"s2c", "sn-indoor", "pcn", "shapenet55", "shapenet34", "view"}) {
     commands.push_back(std::string("dataset ") + kind);
   }

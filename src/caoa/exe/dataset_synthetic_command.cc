@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include "caoa/exe/commands.h"
+#include "caoa/exe/library_command.h"
 #include "caoa/sim/synthetic_builder.h"
 #include "caoa/util/check.h"
 
@@ -30,6 +31,7 @@ int RunDatasetSynthetic(DatasetKind kind, int argc, char** argv) {
   app.add_flag("--resume", options.resume, "keep a complete shard with the same options");
   app.add_option("--max-models", options.max_models, "use only the first N models (0 = all)");
   app.add_option("--views", options.views, "views per model (0 = the generator's default)");
+  AddCadLabelOptions(&app, &options.labels);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.shard = ParseShard(shard);
   if (options.name.empty()) {

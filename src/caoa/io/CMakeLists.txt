@@ -1,9 +1,9 @@
 caoa_add_library(caoa_io
   SOURCES json.cc ply.cc obj.cc scannet.cc scan2cad.cc categories.cc instance_masks.cc
-          prediction_csv.cc cad_library.cc
+          prediction_csv.cc cad_library.cc cad_labels.cc
   DEPS caoa_geometry nlohmann_json::nlohmann_json)
 caoa_add_test(caoa_io_test
   SOURCES ply_test.cc obj_test.cc scannet_test.cc scan2cad_test.cc instance_masks_test.cc
           prediction_csv_test.cc malformed_corpus_test.cc cad_library_test.cc
-          malformed_cad_library_test.cc
+          malformed_cad_library_test.cc cad_labels_test.cc
   DEPS caoa_io)

@@ -35,6 +35,32 @@ bool IsSafePathComponent(const std::string& name) {
 
 Json VectorJson(const Vector3f& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
+bool IsCadSplit(const std::string& split) {
+  return split == "train" || split == "val" || split == "test";
+}
+
+// One index entry; the label fields only where they differ from the defaults, so that
+// procedural indexes keep the bytes they had before the fields existed.
+Json IndexEntryJson(const std::string& synset, const std::string& model_id,
+                    const std::string& category, const std::string& variant, Symmetry symmetry,
+                    const std::string& split, bool labelled, int appearances, int conflicts,
+                    const Vector3f& bbox, const Vector3f& center) {
+  Json entry = {{"synset", synset},
+                {"model_id", model_id},
+                {"category", category},
+                {"variant", variant},
+                {"symmetry", SymmetryLabel(symmetry)},
+                {"split", split},
+                {"bbox", VectorJson(bbox)},
+                {"center", VectorJson(center)}};
+  if (!labelled) entry["labelled"] = false;
+  if (appearances > 0 || conflicts > 0) {
+    entry["appearances"] = appearances;
+    entry["conflicts"] = conflicts;
+  }
+  return entry;
+}
+
 std::string RequireStringField(const Json& entry, const char* key, const std::string& path,
                                const std::string& where) {
   return RequireString(RequireField(entry, key, path, where), path, where + "." + key);
@@ -42,6 +68,7 @@ std::string RequireStringField(const Json& entry, const char* key, const std::st
 
 CadLibraryEntry ParseIndexEntry(const Json& entry, const std::string& root, const std::string& path,
                                 const std::string& where) {
+  CAOA_CHECK_INPUT(entry.is_object(), path, where << ": expected an object");
   CadLibraryEntry out;
   out.synset = RequireStringField(entry, "synset", path, where);
   out.model_id = RequireStringField(entry, "model_id", path, where);
@@ -49,18 +76,39 @@ CadLibraryEntry ParseIndexEntry(const Json& entry, const std::string& root, cons
   out.variant = RequireStringField(entry, "variant", path, where);
   out.split = RequireStringField(entry, "split", path, where);
   const std::string symmetry = RequireStringField(entry, "symmetry", path, where);
-  RequireVector<3>(RequireField(entry, "bbox", path, where), path, where + ".bbox");
-  RequireVector<3>(RequireField(entry, "center", path, where), path, where + ".center");
+  out.bbox_half_extent =
+      RequireVector<3>(RequireField(entry, "bbox", path, where), path, where + ".bbox")
+          .cast<float>();
+  out.bbox_center =
+      RequireVector<3>(RequireField(entry, "center", path, where), path, where + ".center")
+          .cast<float>();
+  out.has_box = true;
   CAOA_CHECK_INPUT(IsSafePathComponent(out.synset) && IsSafePathComponent(out.model_id), path,
                    where << ": synset '" << out.synset << "' / model_id '" << out.model_id
                          << "' is not a plain folder name");
-  CAOA_CHECK_INPUT(out.split == "train" || out.split == "test", path,
-                   where << ".split: expected \"train\" or \"test\", got \"" << out.split << "\"");
+  CAOA_CHECK_INPUT(
+      IsCadSplit(out.split), path,
+      where << ".split: expected \"train\", \"val\" or \"test\", got \"" << out.split << "\"");
   try {
     out.symmetry = ParseSymmetry(symmetry);
   } catch (const Error&) {
     throw InputError(path, where + ".symmetry: unknown label \"" + symmetry + "\"");
   }
+  // Optional label fields (absent in older and procedural indexes).
+  if (entry.contains("labelled")) {
+    CAOA_CHECK_INPUT(entry["labelled"].is_boolean(), path,
+                     where << ".labelled: expected true or false");
+    out.labelled = entry["labelled"].get<bool>();
+  }
+  if (entry.contains("appearances")) {
+    out.appearances = RequireInt(entry["appearances"], path, where + ".appearances", 0);
+  }
+  if (entry.contains("conflicts")) {
+    out.conflicts = RequireInt(entry["conflicts"], path, where + ".conflicts", 0);
+  }
+  CAOA_CHECK_INPUT(out.conflicts <= out.appearances, path,
+                   where << ".conflicts: " << out.conflicts << " conflicting of " << out.appearances
+                         << " appearances");
   out.obj_path = JoinPaths(ModelFolder(root, out.synset, out.model_id), kObjFileName);
   CAOA_CHECK_INPUT(FileExists(out.obj_path), path,
                    where << ": model file missing: " << out.obj_path);
@@ -95,6 +143,7 @@ std::vector<CadLibraryEntry> ScanShapeNetFolders(const std::string& root) {
       entry.category = CadCategoryOfSynset(entry.synset);
       entry.variant = "shapenet";
       entry.split = "test";
+      entry.labelled = false;
       entry.obj_path = obj_path;
       entries.push_back(std::move(entry));
     }
@@ -139,17 +188,28 @@ void WriteCadLibrary(const std::string& root, const std::vector<CadModel>& model
                        {"max", VectorJson(box.max)},
                        {"centroid", VectorJson(Centroid(model.mesh.vertices))}};
     WriteJsonFile(JoinPaths(folder, kMetaFileName), meta, -1);
-    index.push_back({{"synset", model.synset},
-                     {"model_id", model.model_id},
-                     {"category", model.category},
-                     {"variant", model.variant},
-                     {"symmetry", SymmetryLabel(model.symmetry)},
-                     {"split", model.split},
-                     {"bbox", VectorJson(model.bbox_half_extent)},
-                     {"center", VectorJson(model.bbox_center)}});
+    index.push_back(IndexEntryJson(model.synset, model.model_id, model.category, model.variant,
+                                   model.symmetry, model.split, model.labelled, model.appearances,
+                                   model.conflicts, model.bbox_half_extent, model.bbox_center));
   }
   // Written last, so that an index never lists a model whose files are not complete.
   WriteJsonFile(JoinPaths(root, kIndexFileName), index, 1);
+}
+
+std::string CadLibraryIndexPath(const std::string& root) { return JoinPaths(root, kIndexFileName); }
+
+void WriteCadLibraryIndex(const std::string& root, const std::vector<CadLibraryEntry>& entries) {
+  Json index = Json::array();
+  for (const CadLibraryEntry& e : entries) {
+    CAOA_CHECK(e.has_box) << "index entry " << e.Key() << " without a box";
+    CAOA_CHECK(IsSafePathComponent(e.synset) && IsSafePathComponent(e.model_id) &&
+               IsCadSplit(e.split))
+        << "bad index entry " << e.Key() << " (split '" << e.split << "')";
+    index.push_back(IndexEntryJson(e.synset, e.model_id, e.category, e.variant, e.symmetry, e.split,
+                                   e.labelled, e.appearances, e.conflicts, e.bbox_half_extent,
+                                   e.bbox_center));
+  }
+  WriteJsonFile(CadLibraryIndexPath(root), index, 1);
 }
 
 std::vector<CadLibraryEntry> ListCadLibrary(const std::string& root) {
@@ -166,6 +226,9 @@ CadModel LoadCadModel(const CadLibraryEntry& entry) {
   model.variant = entry.variant;
   model.symmetry = entry.symmetry;
   model.split = entry.split;
+  model.labelled = entry.labelled;
+  model.appearances = entry.appearances;
+  model.conflicts = entry.conflicts;
   model.mesh = ReadObj(entry.obj_path);
   CAOA_CHECK_INPUT(!model.mesh.empty(), entry.obj_path, "model has no faces");
   ComputeModelBox(&model);

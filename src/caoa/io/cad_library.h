@@ -22,8 +22,13 @@ struct CadModel {
   std::string category;  // "chair", "bed", ... (see SynsetOfCadCategory in io/categories.h).
   std::string variant;   // Human-readable construction, e.g. "chair/arms/swivel/slatted".
   Symmetry symmetry = Symmetry::kNone;  // True label of a procedural model (its construction).
-  std::string split = "train";          // "train" or "test" (fixed split by model).
-  TriangleMesh mesh;                    // In the ShapeNet normalised frame.
+  std::string split = "train";          // "train", "val" or "test" (fixed split by model).
+  // Whether `symmetry` is a label (procedural: always; real: from annotations, io/cad_labels.h).
+  // Unlabelled models are never SEM examples.
+  bool labelled = true;
+  int appearances = 0;  // Annotated appearances behind the label (0: procedural / unknown).
+  int conflicts = 0;    // Of those, appearances whose label is not `symmetry`.
+  TriangleMesh mesh;    // In the ShapeNet normalised frame.
   // Box of the normalised mesh, CAD frame (as Scan2CAD's `bbox` = half extent, `center`).
   Vector3f bbox_half_extent = Vector3f::Zero();
   Vector3f bbox_center = Vector3f::Zero();
@@ -38,19 +43,33 @@ void ComputeModelBox(CadModel* model);
 
 // Writes every model (OBJ + ShapeNet-style JSON with min / max / centroid) and an index
 // `<root>/caoa_library.json` with id, synset, category, variant, symmetry, split and box of each
-// model. All writes atomic.
+// model, and `labelled` / `appearances` / `conflicts` where they differ from the defaults
+// (true / 0 / 0), so that procedural indexes keep their old bytes. All writes atomic.
 void WriteCadLibrary(const std::string& root, const std::vector<CadModel>& models);
 
 // A CAD library on disk: the caoa index when present, otherwise every
 // <synset>/<id>/models/model_normalized.obj below `root` (real ShapeNet; symmetry then unknown =
-// kNone unless a Scan2CAD annotation provides it, and split "test").
+// kNone, labelled false and split "test" unless Scan2CAD annotations provide them:
+// io/cad_labels.h). Index entries without `labelled` / `appearances` / `conflicts` (older and
+// procedural indexes) read as true / 0 / 0.
 struct CadLibraryEntry {
   std::string synset, model_id, category, variant, split;
   Symmetry symmetry = Symmetry::kNone;
+  bool labelled = true;
+  int appearances = 0, conflicts = 0;
   std::string obj_path;
+  // The index's box (has_box false for a ShapeNet tree without index).
+  bool has_box = false;
+  Vector3f bbox_half_extent = Vector3f::Zero();
+  Vector3f bbox_center = Vector3f::Zero();
   std::string Key() const { return synset + "_" + model_id; }
 };
 std::vector<CadLibraryEntry> ListCadLibrary(const std::string& root);
+// Path of the caoa index of a library root (`<root>/caoa_library.json`).
+std::string CadLibraryIndexPath(const std::string& root);
+// Atomically (re)writes the caoa index from entries that all have a box (has_box), in the format
+// WriteCadLibrary writes; the model files are not touched.
+void WriteCadLibraryIndex(const std::string& root, const std::vector<CadLibraryEntry>& entries);
 // Loads a model's mesh (ReadObj) and box.
 CadModel LoadCadModel(const CadLibraryEntry& entry);
 // As LoadCadModel, for loaders that skip a broken library file instead of stopping (`caoa align`,

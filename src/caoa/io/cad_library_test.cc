@@ -167,7 +167,10 @@ TEST(CadLibrary, CorruptIndexGivesInputErrorNamingTheFile) {
   ExpectIndexError(root, "{\"models\": []}", "expected a JSON array");
   ExpectIndexError(root, with("synset", 3001627), "[0].synset: expected a string");
   ExpectIndexError(root, with("symmetry", "__SYM_ROTATE_UP_3"), "[0].symmetry: unknown label");
-  ExpectIndexError(root, with("split", "val"), "[0].split");
+  ExpectIndexError(root, with("split", "dev"), "[0].split");
+  ExpectIndexError(root, with("labelled", "yes"), "[0].labelled");
+  ExpectIndexError(root, with("appearances", -2), "[0].appearances");
+  ExpectIndexError(root, with("conflicts", 1), "[0].conflicts");  // More than 0 appearances.
   ExpectIndexError(root, with("bbox", Json::array({1, 2})), "[0].bbox");
   ExpectIndexError(root, with("model_id", "../../etc"), "not a plain folder name");
   ExpectIndexError(root, with("model_id", "0123456789abcdef0123456789abcdef"),

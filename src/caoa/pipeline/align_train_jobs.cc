@@ -23,11 +23,19 @@ namespace caoa {
 
 namespace {
 
-// The library's models; a broken file is skipped with a warning (as `caoa align` and the dataset
-// builders do), so that one bad OBJ does not stop a training.
-std::vector<CadModel> LoadLibrary(const std::string& root) {
+// The library's models, labelled by options.labels when given (the report's summary then in
+// `labels`); a broken file is skipped with a warning (as `caoa align` and the dataset builders
+// do), so that one bad OBJ does not stop a training.
+std::vector<CadModel> LoadLibrary(const AlignDataOptions& options, std::string* labels) {
+  const std::string& root = options.library;
+  CadLabelReport report;
+  std::vector<CadLibraryEntry> entries = ListLabelledCadLibrary(root, options.labels, &report);
+  if (options.labels.enabled()) {
+    *labels = report.Summary();
+    LOG(INFO) << *labels;
+  }
   std::vector<std::string> skipped;
-  std::vector<CadModel> models = LoadCadModelsSkippingBroken(ListCadLibrary(root), &skipped);
+  std::vector<CadModel> models = LoadCadModelsSkippingBroken(entries, &skipped);
   if (!skipped.empty()) {
     LOG(WARNING) << skipped.size() << " CAD models of " << root << " skipped (unreadable or "
                  << "without area), " << models.size() << " used";
@@ -141,19 +149,32 @@ void AlignDataOptions::Check() const {
                    "CAPCM weights not found");
   CAOA_CHECK_INPUT(capcm_weights.empty() || !use_partial, "--capcm",
                    "cannot be combined with --use-partial");
+  labels.Check();
 }
 
 SemTrainJobResult RunSemTrainJob(SemTrainJobOptions options) {
   PrepareTraining(options.data, "sem", &options.train.loop);
-  const std::vector<CadModel> library = LoadLibrary(options.data.library);
+  SemTrainJobResult result;
+  const std::vector<CadModel> library = LoadLibrary(options.data, &result.labels);
   std::vector<CadModel> train_models, test_models;
   for (const CadModel& model : library) {
-    (model.split == "test" ? test_models : train_models).push_back(model);
+    if (!model.labelled) {
+      ++result.unlabelled_models;
+      continue;
+    }
+    (model.split == "train" ? train_models : test_models).push_back(model);
   }
+  CAOA_CHECK_INPUT(!train_models.empty(), options.data.library,
+                   "no labelled model in the train split (a real ShapeNet tree needs "
+                   "--annotations and --scannet-meta: models no annotation names are unlabelled)");
+  result.train_models = static_cast<int>(train_models.size());
+  result.heldout_models = static_cast<int>(test_models.size());
+  LOG(INFO) << "SEM: " << train_models.size() << " labelled train models, " << test_models.size()
+            << " labelled held-out models (val / test), " << result.unlabelled_models
+            << " unlabelled models left out";
   const SemTrainResult trained =
       TrainSem(MakeSemExamples(train_models, options.data.cad_points, 1),
                MakeSemExamples(test_models, options.data.cad_points, 1), options.train);
-  SemTrainJobResult result;
   result.validation = trained.validation;
   result.embedding_cache = JoinPaths(options.train.loop.output_dir, "sem_embeddings.bin");
   BuildSemEmbeddingCache(trained.encoder, library, result.embedding_cache);
@@ -163,7 +184,8 @@ SemTrainJobResult RunSemTrainJob(SemTrainJobOptions options) {
 OcamTrainJobResult RunOcamTrainJob(OcamTrainJobOptions options) {
   const AlignDataOptions& data = options.data;
   PrepareTraining(data, "ocam", &options.train.loop);
-  const std::vector<CadModel> library = LoadLibrary(data.library);
+  std::string labels;
+  const std::vector<CadModel> library = LoadLibrary(data, &labels);
   const AlignData split = LoadAlignData(data, library);
   std::unique_ptr<EmbeddingCache> sem;
   if (!data.sem_checkpoint.empty()) {
@@ -175,13 +197,14 @@ OcamTrainJobResult RunOcamTrainJob(OcamTrainJobOptions options) {
   const OcamTrainResult trained =
       TrainOcam(MakeOcamExamples(split.train, split, data, sem.get()),
                 MakeOcamExamples(split.test, split, data, sem.get()), options.train);
-  return {trained.validation};
+  return {trained.validation, labels};
 }
 
 RetrievalTrainJobResult RunRetrievalTrainJob(RetrievalTrainJobOptions options) {
   const AlignDataOptions& data = options.data;
   PrepareTraining(data, "retrieval", &options.train.loop);
-  const std::vector<CadModel> library = LoadLibrary(data.library);
+  RetrievalTrainJobResult result;
+  const std::vector<CadModel> library = LoadLibrary(data, &result.labels);
   const AlignData split = LoadAlignData(data, library);
   const std::vector<RetrievalLibraryItem> items = MakeRetrievalLibrary(library, data.cad_points, 7);
   const auto to_examples = [&](const std::vector<CompletionSample>& samples) {
@@ -197,7 +220,6 @@ RetrievalTrainJobResult RunRetrievalTrainJob(RetrievalTrainJobOptions options) {
       TrainRetrieval(to_examples(split.train), test, items, options.train);
   const RetrievalIndex index = BuildRetrievalIndex(
       trained.net, items, JoinPaths(options.train.loop.output_dir, "retrieval_embeddings.bin"));
-  RetrievalTrainJobResult result;
   if (test.empty()) return result;
   for (const auto& [name, kind] :
        {std::make_pair("whole library", RetrievalPool::Kind::kWholeLibrary),
@@ -211,7 +233,8 @@ PoseErrorSummary RunPoseEvalJob(const PoseEvalJobOptions& options) {
   const AlignDataOptions& data = options.data;
   data.Check();
   const AlignmentNet net = AlignmentNet::Load(options.checkpoint);
-  const std::vector<CadModel> library = LoadLibrary(data.library);
+  std::string labels;
+  const std::vector<CadModel> library = LoadLibrary(data, &labels);
   const AlignData split = LoadAlignData(data, library);
   CAOA_CHECK_INPUT(!split.test.empty(), data.dataset_dir,
                    "dataset '" << data.dataset_name << "': no test samples whose CAD model is in "

@@ -11,11 +11,15 @@
 #include "caoa/align/ocam.h"
 #include "caoa/align/retrieval.h"
 #include "caoa/align/sem.h"
+#include "caoa/io/cad_labels.h"
 
 namespace caoa {
 
 struct AlignDataOptions {
   std::string library;      // CAD library root (ListCadLibrary).
+  // Scan2CAD annotations and ScanNet scene lists that label the library's models and set their
+  // splits (io/cad_labels.h); labels.annotations "" = the library as listed.
+  CadLabelOptions labels;
   std::string dataset_dir;  // Completion dataset folder and name (DatasetReader::Open).
   std::string dataset_name;
   std::string sem_checkpoint;  // SEM weights for the symmetry vectors ("" = OCAM without SEM).
@@ -29,15 +33,19 @@ struct AlignDataOptions {
   void Check() const;     // Throws InputError.
 };
 
-// SEM trains on the library's symmetry labels only (data.dataset_* are not read): library models
-// of the "test" split validate. The loop's on_epoch_end is set to the PNG curve writer.
+// SEM trains on the library's symmetry labels only (data.dataset_* are not read): the labelled
+// models of the "train" split train, the labelled models of the "val" and "test" splits (held
+// out) validate; unlabelled models (io/cad_labels.h) are neither. The loop's on_epoch_end is set
+// to the PNG curve writer.
 struct SemTrainJobOptions {
   AlignDataOptions data;
   SemTrainOptions train;
 };
 struct SemTrainJobResult {
-  ClassificationMetrics validation;  // count 0: no library model in the test split.
+  ClassificationMetrics validation;  // count 0: no labelled held-out library model.
   std::string embedding_cache;       // <out>/sem_embeddings.bin of every library model.
+  int train_models = 0, heldout_models = 0, unlabelled_models = 0;
+  std::string labels;  // CadLabelReport::Summary() with data.labels, else "".
 };
 SemTrainJobResult RunSemTrainJob(SemTrainJobOptions options);
 
@@ -49,6 +57,7 @@ struct OcamTrainJobOptions {
 };
 struct OcamTrainJobResult {
   PoseErrorSummary validation;  // Of the final weights on the test split (may be empty).
+  std::string labels;           // CadLabelReport::Summary() with data.labels, else "".
 };
 OcamTrainJobResult RunOcamTrainJob(OcamTrainJobOptions options);
 
@@ -64,6 +73,7 @@ struct RetrievalPoolResult {
 };
 struct RetrievalTrainJobResult {
   std::vector<RetrievalPoolResult> pools;  // Empty: no test samples, not evaluated.
+  std::string labels;                      // CadLabelReport::Summary() with data.labels, else "".
 };
 RetrievalTrainJobResult RunRetrievalTrainJob(RetrievalTrainJobOptions options);
 

@@ -20,13 +20,17 @@ void SyntheticDatasetOptions::Check() const {
   CAOA_CHECK_INPUT(!out_dir.empty(), "--out", "required");
   CAOA_CHECK_INPUT(max_models >= 0 && views >= 0, "--max-models/--views", "must be >= 0");
   ParseDifficulty(difficulty);
+  labels.Check();
 }
 
 size_t BuildSyntheticDataset(const SyntheticDatasetOptions& options) {
   options.Check();
   const CompletionDifficulty difficulty = ParseDifficulty(options.difficulty);
-  std::vector<CadLibraryEntry> entries = ListCadLibrary(options.cad_root);
+  CadLabelReport labels;
+  std::vector<CadLibraryEntry> entries =
+      ListLabelledCadLibrary(options.cad_root, options.labels, &labels);
   CAOA_CHECK_INPUT(!entries.empty(), options.cad_root, "no CAD models");
+  if (options.labels.enabled()) std::printf("%s", labels.Summary().c_str());
   if (options.max_models > 0 && static_cast<int>(entries.size()) > options.max_models) {
     entries.resize(options.max_models);
   }
@@ -56,9 +60,14 @@ size_t BuildSyntheticDataset(const SyntheticDatasetOptions& options) {
   writer_options.shard = options.shard;
   writer_options.kind = options.kind;
   writer_options.seed = options.seed;
-  const Json generator_options = {{"generator", ParseJsonText(generator_json, "generator options")},
-                                   {"difficulty", options.difficulty},
-                                   {"models", entries.size()}};
+  Json generator_options = {{"generator", ParseJsonText(generator_json, "generator options")},
+                            {"difficulty", options.difficulty},
+                            {"models", entries.size()}};
+  // Only with labels, so that the manifests of unlabelled builds keep their bytes.
+  if (options.labels.enabled()) {
+    generator_options["annotations"] = options.labels.annotations;
+    generator_options["scannet_meta"] = options.labels.scannet_meta;
+  }
   writer_options.options_json = generator_options.dump();
   const std::string manifest = ShardManifestPath(options.out_dir, options.name, options.shard);
   // The seed is recorded beside the options, not in them: a shard of another seed is rebuilt.

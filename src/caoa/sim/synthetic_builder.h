@@ -9,6 +9,7 @@
 #include <string>
 
 #include "caoa/dataset/sample.h"
+#include "caoa/io/cad_labels.h"
 #include "caoa/util/shard.h"
 
 namespace caoa {
@@ -24,7 +25,11 @@ struct SyntheticDatasetOptions {
   bool resume = false;  // Keep a complete shard built with the same options and seed.
   int max_models = 0;   // 0 = every model of the library.
   int views = 0;        // 0 = the generator's default views per model.
-  void Check() const;   // Throws InputError.
+  // Labels and splits of the library's models (io/cad_labels.h; "" = as listed). A model's samples
+  // are "train" samples when it is a train model, "test" samples otherwise (val and test models,
+  // and unlabelled ones, are held out).
+  CadLabelOptions labels;
+  void Check() const;  // Throws InputError.
 };
 
 // Builds one shard; returns the number of samples written (0 when --resume keeps a complete

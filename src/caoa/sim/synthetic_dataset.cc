@@ -207,7 +207,10 @@ CompletionSample MakeSyntheticSample(DatasetKind kind, const CadModel& model, in
   sample.catid_cad = model.synset;
   sample.id_cad = model.model_id;
   sample.symmetry = model.symmetry;
-  sample.split = kind == DatasetKind::kShapeNet34 ? ShapeNet34SampleSplit(model) : model.split;
+  // Datasets have train / test samples: a val model's samples are held out as test samples.
+  sample.split = kind == DatasetKind::kShapeNet34 ? ShapeNet34SampleSplit(model)
+                 : model.split == "train"         ? "train"
+                                                  : "test";
   sample.cad_bbox = model.bbox_half_extent.cast<double>();
   sample.cad_center = model.bbox_center.cast<double>();
   return sample;
@@ -478,7 +481,7 @@ ShapeNet34CategorySplit SplitShapeNet34Categories(const std::vector<std::string>
 }
 
 std::string ShapeNet34SampleSplit(const CadModel& model) {
-  return IsShapeNet34Unseen(model.synset) ? "test" : model.split;
+  return IsShapeNet34Unseen(model.synset) || model.split != "train" ? "test" : "train";
 }
 
 }  // namespace caoa
