@@ -9,24 +9,25 @@
 #include "caoa/io/cad_library.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/testing/testing.h"
+#include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/string.h"
 
 namespace caoa {
 namespace {
 
-struct Run {
+struct CliRun {
   int exit_code = -1;
   std::string output;
 };
 
-Run RunInProcess(const std::string& arguments) {
+CliRun RunInProcess(const std::string& arguments) {
   std::vector<std::string> words = {"caoa"};
   for (const std::string& word : SplitWhitespace(arguments)) words.push_back(word);
   std::vector<char*> argv;
   for (std::string& word : words) argv.push_back(word.data());
   argv.push_back(nullptr);
-  Run result;
+  CliRun result;
   testing::internal::CaptureStdout();
   result.exit_code = RunCommandLine(static_cast<int>(words.size()), argv.data());
   result.output = testing::internal::GetCapturedStdout();
@@ -60,13 +61,13 @@ class LibraryCommand : public ::testing::Test {
           "f 1 2 4\nf 1 4 3\nf 5 8 6\nf 5 7 8\nf 1 5 6\nf 1 6 2\nf 3 4 8\nf 3 8 7\n"
           "f 1 3 7\nf 1 7 5\nf 2 6 8\nf 2 8 4\n";
       const std::string& id = models[i].first;
-      if (id == "t4") continue;  // In the annotation, not in the library.
-      WriteTestFile(dir_.File("library/04379243/" + id + "/models/model_normalized.obj"), obj);
       AlignedModel model;
       model.catid_cad = "04379243";
       model.id_cad = id;
       model.sym = models[i].second;
       (i < 2 ? train : val).aligned_models.push_back(model);
+      if (id == "t4") continue;  // In the annotation, not in the library.
+      WriteTestFile(dir_.File("library/04379243/" + id + "/models/model_normalized.obj"), obj);
     }
     // An unannotated model.
     WriteTestFile(dir_.File("library/03001627/c0/models/model_normalized.obj"),
@@ -85,28 +86,28 @@ class LibraryCommand : public ::testing::Test {
 TEST_F(LibraryCommand, TrainSemOnARealStyleTree) {
   const std::string sem = " --epochs 1 --batch-size 2 --cad-points 64 --threads 1 --out ";
   // Without labels every model of a ShapeNet tree is unlabelled: a usage error, not a crash.
-  const Run unlabelled =
+  const CliRun unlabelled =
       RunInProcess("train sem --library " + dir_.File("library") + sem + dir_.File("sem0"));
   EXPECT_EQ(unlabelled.exit_code, 2);
-  const Run run = RunInProcess("train sem --library " + dir_.File("library") + labels_ + sem +
-                               dir_.File("sem1"));
+  const CliRun run = RunInProcess("train sem --library " + dir_.File("library") + labels_ + sem +
+                                  dir_.File("sem1"));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(Contains(run.output, "CAD labels: 4 of 5 library models labelled")) << run.output;
   EXPECT_TRUE(Contains(run.output,
-                       "SEM: 1 labelled train models, 2 labelled held-out models, "
+                       "SEM: 2 labelled train models, 2 labelled held-out models, "
                        "1 unlabelled left out"))
       << run.output;
   EXPECT_TRUE(Contains(run.output, "SEM on 2 held-out models")) << run.output;
 }
 
 TEST_F(LibraryCommand, LabelWritesTheIndexOnce) {
-  const Run usage = RunInProcess("library label --library " + dir_.File("library"));
+  const CliRun usage = RunInProcess("library label --library " + dir_.File("library"));
   EXPECT_EQ(usage.exit_code, 2);
-  const Run missing = RunInProcess("library label --library " + dir_.File("library") +
-                                   " --annotations " + dir_.File("nothing"));
+  const CliRun missing = RunInProcess("library label --library " + dir_.File("library") +
+                                      " --annotations " + dir_.File("nothing"));
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_FALSE(FileExists(CadLibraryIndexPath(dir_.File("library"))));
-  const Run run = RunInProcess("library label --library " + dir_.File("library") + labels_);
+  const CliRun run = RunInProcess("library label --library " + dir_.File("library") + labels_);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(Contains(run.output, "1 annotated models are not in the library")) << run.output;
   EXPECT_TRUE(Contains(run.output, "wrote " + CadLibraryIndexPath(dir_.File("library"))))
@@ -120,9 +121,9 @@ TEST_F(LibraryCommand, LabelWritesTheIndexOnce) {
   EXPECT_EQ(val, 2);
   EXPECT_EQ(unlabelled, 1);
   // The labelled index trains SEM without the options.
-  const Run sem = RunInProcess("train sem --library " + dir_.File("library") +
-                               " --epochs 1 --batch-size 2 --cad-points 64 --threads 1 --out " +
-                               dir_.File("sem"));
+  const CliRun sem = RunInProcess("train sem --library " + dir_.File("library") +
+                                  " --epochs 1 --batch-size 2 --cad-points 64 --threads 1 --out " +
+                                  dir_.File("sem"));
   ASSERT_EQ(sem.exit_code, 0) << sem.output;
   EXPECT_TRUE(Contains(sem.output, "SEM on 2 held-out models")) << sem.output;
 }
