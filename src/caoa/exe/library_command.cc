@@ -61,6 +61,9 @@ int RunLibraryImportVox(int argc, char** argv) {
                  "S2C per-scene folder or file, or a Scan2CAD full_annotations.json: each model's "
                  "box, which fixes its frame")
       ->required();
+  app.add_option("--scannet-meta", options.scannet_meta,
+                 "folder with ScanNet's scannetv2_{train,val,test}.txt: a model is train when it "
+                 "appears in a train scene, else val when in a val scene, else test");
   app.add_option("--out", options.out, "library folder to write")->required();
   app.add_option("--level", options.mesh.level_voxels, "isosurface level of |d|, voxels");
   bool no_projection = false;

@@ -39,22 +39,6 @@ std::vector<std::string> ReadSceneList(const std::string& path) {
   return ids;
 }
 
-// A folder of per-scene files, one per-scene file (a JSON object) or a full_annotations.json
-// (a JSON array).
-std::vector<ScanAnnotation> ReadAnnotations(const std::string& path) {
-  if (DirectoryExists(path)) {
-    std::vector<ScanAnnotation> scans = ReadS2cFolder(path);
-    CAOA_CHECK_INPUT(!scans.empty(), path, "no *.json annotation files in the folder");
-    return scans;
-  }
-  CAOA_CHECK_INPUT(FileExists(path), path, "annotations not found");
-  std::ifstream in(path, std::ios::binary);
-  char first = 0;
-  in >> first;  // Skips white space.
-  if (first == '[') return ReadFullAnnotations(path);
-  return {ReadS2cScene(path)};
-}
-
 std::string SymmetryShortName(Symmetry symmetry) {
   switch (symmetry) {
     case Symmetry::kNone:
@@ -143,7 +127,7 @@ CadLabelTable ReadCadLabels(const CadLabelOptions& options) {
   CAOA_CHECK_INPUT(options.enabled(), "--annotations", "no annotations given");
   std::map<std::string, std::string> splits;
   if (!options.scannet_meta.empty()) splits = ReadScanNetSceneSplits(options.scannet_meta);
-  CadLabelTable table = MakeCadLabelTable(ReadAnnotations(options.annotations), splits);
+  CadLabelTable table = MakeCadLabelTable(ReadScanAnnotations(options.annotations), splits);
   table.annotations = options.annotations;
   table.scannet_meta = options.scannet_meta;
   if (table.scans_unlisted > 0) {

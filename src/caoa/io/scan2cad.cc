@@ -1,5 +1,7 @@
 #include "caoa/io/scan2cad.h"
 
+#include <fstream>
+
 #include <cmath>
 
 #include "caoa/io/json.h"
@@ -33,10 +35,14 @@ const char* SymmetryLabel(Symmetry symmetry) {
 
 int SymmetryOrder(Symmetry symmetry) {
   switch (symmetry) {
-    case Symmetry::kNone: return 1;
-    case Symmetry::kRotate2: return 2;
-    case Symmetry::kRotate4: return 4;
-    case Symmetry::kRotateInf: return 36;
+    case Symmetry::kNone:
+      return 1;
+    case Symmetry::kRotate2:
+      return 2;
+    case Symmetry::kRotate4:
+      return 4;
+    case Symmetry::kRotateInf:
+      return 36;
   }
   return 1;
 }
@@ -79,7 +85,8 @@ std::vector<double> ParseKeypoints(const Json& model, const char* key, const std
 
 ScanAnnotation ParseScan(const Json& record, const std::string& path, const std::string& where) {
   ScanAnnotation scan;
-  scan.id_scan = RequireString(RequireField(record, "id_scan", path, where), path, where + ".id_scan");
+  scan.id_scan =
+      RequireString(RequireField(record, "id_scan", path, where), path, where + ".id_scan");
   if (record.contains("id_alignment") && record["id_alignment"].is_string()) {
     scan.id_alignment = record["id_alignment"];
   }
@@ -90,7 +97,8 @@ ScanAnnotation ParseScan(const Json& record, const std::string& path, const std:
     const std::string at = StrCat(where, ".aligned_models[", i, "]");
     const Json& m = models[i];
     AlignedModel model;
-    model.catid_cad = RequireString(RequireField(m, "catid_cad", path, at), path, at + ".catid_cad");
+    model.catid_cad =
+        RequireString(RequireField(m, "catid_cad", path, at), path, at + ".catid_cad");
     model.id_cad = RequireString(RequireField(m, "id_cad", path, at), path, at + ".id_cad");
     model.world_from_cad = ParseTrs(RequireField(m, "trs", path, at), path, at + ".trs");
     model.bbox = RequireVector<3>(RequireField(m, "bbox", path, at), path, at + ".bbox");
@@ -110,7 +118,8 @@ ScanAnnotation ParseScan(const Json& record, const std::string& path, const std:
     scan.aligned_models.push_back(std::move(model));
   }
   if (record.contains("n_aligned_models")) {
-    const long long n = RequireInteger(record["n_aligned_models"], path, where + ".n_aligned_models");
+    const long long n =
+        RequireInteger(record["n_aligned_models"], path, where + ".n_aligned_models");
     CAOA_CHECK_INPUT(n == static_cast<long long>(scan.aligned_models.size()), path,
                      where << ".n_aligned_models is " << n << " but aligned_models has "
                            << scan.aligned_models.size() << " entries");
@@ -220,6 +229,20 @@ Pose9 BenchmarkPoseFromScanFromCad(const Eigen::Matrix4d& scan_from_cad,
   Eigen::Matrix4d shift = Eigen::Matrix4d::Identity();
   shift.topRightCorner<3, 1>() = -center;
   return Pose9::FromMatrix(scan_from_cad * shift);
+}
+
+std::vector<ScanAnnotation> ReadScanAnnotations(const std::string& path) {
+  if (DirectoryExists(path)) {
+    std::vector<ScanAnnotation> scans = ReadS2cFolder(path);
+    CAOA_CHECK_INPUT(!scans.empty(), path, "no *.json annotation files in the folder");
+    return scans;
+  }
+  CAOA_CHECK_INPUT(FileExists(path), path, "annotations not found");
+  std::ifstream in(path, std::ios::binary);
+  char first = 0;
+  in >> first;  // Skips white space.
+  if (first == '[') return ReadFullAnnotations(path);
+  return {ReadS2cScene(path)};
 }
 
 }  // namespace caoa

@@ -58,6 +58,9 @@ ScanAnnotation ReadS2cScene(const std::string& path);
 void WriteS2cScene(const std::string& path, const ScanAnnotation& scan);
 // Reads every `*.json` in a folder of S2C-Completion per-scene files, sorted by file name.
 std::vector<ScanAnnotation> ReadS2cFolder(const std::string& dir);
+// Whichever of the three `path` is: a folder of per-scene files (InputError when it has none),
+// one per-scene file (a JSON object) or a full_annotations.json (a JSON array).
+std::vector<ScanAnnotation> ReadScanAnnotations(const std::string& path);
 
 // `cad_appearances.json`: scan id -> ("catid_id" -> count).
 using CadAppearances = std::map<std::string, std::map<std::string, int>>;

@@ -7,6 +7,7 @@
 
 #include "caoa/geometry/chamfer.h"
 #include "caoa/geometry/sampling.h"
+#include "caoa/io/cad_labels.h"
 #include "caoa/io/cad_library.h"
 #include "caoa/io/categories.h"
 #include "caoa/io/json.h"
@@ -29,15 +30,6 @@ namespace {
 constexpr char kRecordFileName[] = "caoa_vox_import.json";
 constexpr char kVariant[] = "scan2cad_vox32";
 
-std::vector<ScanAnnotation> ReadAnyAnnotations(const std::string& path) {
-  if (DirectoryExists(path)) return ReadS2cFolder(path);
-  CAOA_CHECK_INPUT(FileExists(path), path, "annotation file or folder not found");
-  const Json json = ReadJsonFile(path);
-  // A Scan2CAD full_annotations.json is an array of scans; an S2C per-scene file one object.
-  if (json.is_array()) return ReadFullAnnotations(path);
-  return {ReadS2cScene(path)};
-}
-
 Json VectorJson(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 Json VectorJson(const Vector3f& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
@@ -57,19 +49,23 @@ std::string RecordPath(const std::string& root, const VoxPoolEntry& entry) {
   return JoinPaths(Dirname(CadModelFolder(root, entry.synset, entry.model_id)), kRecordFileName);
 }
 
-// The index entry of a model from its record (box of the written mesh, category by synset).
-CadModel IndexModelFromRecord(const VoxPoolEntry& entry, const std::string& record_path) {
+// The index entry of a model from its record (box of the written mesh, category by synset;
+// labels are applied afterwards).
+CadLibraryEntry IndexEntryFromRecord(const VoxPoolEntry& entry, const std::string& root,
+                                     const std::string& record_path) {
   const Json record = ReadJsonFile(record_path);
-  CadModel model;
-  model.synset = entry.synset;
-  model.model_id = entry.model_id;
-  model.category = CadCategoryOfSynset(entry.synset);
-  model.variant = kVariant;
-  model.symmetry = Symmetry::kNone;
-  model.split = "test";
-  model.bbox_half_extent = ReadVector(record, record_path, "bbox").cast<float>();
-  model.bbox_center = ReadVector(record, record_path, "center").cast<float>();
-  return model;
+  CadLibraryEntry index_entry;
+  index_entry.synset = entry.synset;
+  index_entry.model_id = entry.model_id;
+  index_entry.category = CadCategoryOfSynset(entry.synset);
+  index_entry.variant = kVariant;
+  index_entry.split = "test";
+  index_entry.obj_path =
+      JoinPaths(CadModelFolder(root, entry.synset, entry.model_id), "model_normalized.obj");
+  index_entry.has_box = true;
+  index_entry.bbox_half_extent = ReadVector(record, record_path, "bbox").cast<float>();
+  index_entry.bbox_center = ReadVector(record, record_path, "center").cast<float>();
+  return index_entry;
 }
 
 // Whether the model's record exists and was made from the same source with the same settings.
@@ -121,10 +117,11 @@ bool ImportOne(const VoxImportOptions& options, const VoxPoolEntry& entry,
   return estimated;
 }
 
-// The index, when every pool model has a record.
+// The index, labelled from `labels`, when every pool model has a record.
 bool WriteIndexWhenComplete(const VoxImportOptions& options, const std::vector<VoxPoolEntry>& pool,
-                            const std::vector<std::string>& failed_keys, size_t* indexed) {
-  std::vector<CadModel> models;
+                            const std::vector<std::string>& failed_keys,
+                            const CadLabelTable& labels, VoxImportReport* report) {
+  std::vector<CadLibraryEntry> entries;
   for (const VoxPoolEntry& entry : pool) {
     const std::string record = RecordPath(options.out, entry);
     if (!FileExists(record)) {
@@ -133,10 +130,11 @@ bool WriteIndexWhenComplete(const VoxImportOptions& options, const std::vector<V
       }
       return false;
     }
-    models.push_back(IndexModelFromRecord(entry, record));
+    entries.push_back(IndexEntryFromRecord(entry, options.out, record));
   }
-  WriteCadLibraryIndex(options.out, models);
-  *indexed = models.size();
+  report->labels = ApplyCadLabels(labels, &entries);
+  WriteCadLibraryIndex(options.out, entries);
+  report->indexed = entries.size();
   return true;
 }
 
@@ -160,9 +158,14 @@ Aabb BoxOfUsedVertices(const TriangleMesh& mesh) {
 }  // namespace
 
 std::map<std::string, CadBox> ReadCadBoxes(const std::string& annotations) {
+  return CadBoxesOf(ReadScanAnnotations(annotations), annotations);
+}
+
+std::map<std::string, CadBox> CadBoxesOf(const std::vector<ScanAnnotation>& scans,
+                                         const std::string& source) {
   std::map<std::string, CadBox> boxes;
   size_t disagreeing = 0;
-  for (const ScanAnnotation& scan : ReadAnyAnnotations(annotations)) {
+  for (const ScanAnnotation& scan : scans) {
     for (const AlignedModel& model : scan.aligned_models) {
       CadBox box;
       box.center = model.center;
@@ -177,7 +180,7 @@ std::map<std::string, CadBox> ReadCadBoxes(const std::string& annotations) {
   }
   if (disagreeing > 0) {
     LOG(WARNING)
-        << annotations << ": " << disagreeing
+        << source << ": " << disagreeing
         << " model appearances have a box that differs from the model's first by more than "
            "1e-5 (the first is kept)";
   }
@@ -230,8 +233,9 @@ std::string VoxImportReport::Summary() const {
   out << "vox pool: " << pool_models << " models, this shard " << shard_models << ": " << meshed
       << " meshed, " << kept << " kept, " << failed.size() << " failed, " << estimated_frames
       << " without an annotated box (frame estimated) in " << Fixed(seconds, 1) << " s";
-  out << (index_written ? "; index written (" + std::to_string(indexed) + " models)"
-                        : "; index not written yet (other shards' models missing)");
+  out << (index_written
+              ? "; index written (" + std::to_string(indexed) + " models)\n" + labels.Summary()
+              : "; index not written yet (other shards' models missing)");
   return out.str();
 }
 
@@ -239,7 +243,11 @@ VoxImportReport ImportVoxPool(const VoxImportOptions& options) {
   options.Check();
   const auto start = std::chrono::steady_clock::now();
   const std::vector<VoxPoolEntry> pool = ListVoxPool(options.vox_root, options.index_csv);
-  const std::map<std::string, CadBox> boxes = ReadCadBoxes(options.annotations);
+  const std::vector<ScanAnnotation> scans = ReadScanAnnotations(options.annotations);
+  const std::map<std::string, CadBox> boxes = CadBoxesOf(scans, options.annotations);
+  const CadLabelTable labels = MakeCadLabelTable(
+      scans, options.scannet_meta.empty() ? std::map<std::string, std::string>()
+                                          : ReadScanNetSceneSplits(options.scannet_meta));
   EnsureWritableFolder(options.out);
   VoxImportReport report;
   report.pool_models = pool.size();
@@ -274,7 +282,7 @@ VoxImportReport ImportVoxPool(const VoxImportOptions& options) {
     progress.Advance();
   }
   progress.Finish();
-  report.index_written = WriteIndexWhenComplete(options, pool, failed_keys, &report.indexed);
+  report.index_written = WriteIndexWhenComplete(options, pool, failed_keys, labels, &report);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }
@@ -382,8 +390,9 @@ Image RenderModel(const TriangleMesh& mesh, const Aabb& frame_box, Rgb color, in
 
 }  // namespace
 
-void WriteVoxMeshPicture(const VoxMeshErrorOptions& options, const std::vector<VoxMeshError>& errors,
-                         const std::string& png_path, int cell_pixels) {
+void WriteVoxMeshPicture(const VoxMeshErrorOptions& options,
+                         const std::vector<VoxMeshError>& errors, const std::string& png_path,
+                         int cell_pixels) {
   std::map<std::string, VoxPoolEntry> pool;
   for (const VoxPoolEntry& entry : ListVoxPool(options.vox_root, options.index_csv)) {
     pool.emplace(entry.Key(), entry);
@@ -397,7 +406,8 @@ void WriteVoxMeshPicture(const VoxMeshErrorOptions& options, const std::vector<V
     // The picture shows shape, so both meshes are framed by the real mesh's box.
     const VoxModelFrame frame = ModelFrameFromBox(grid, real_box.Center().cast<double>(),
                                                   (0.5f * real_box.Extent()).cast<double>());
-    const TriangleMesh vox_mesh = ModelMeshFromVox(grid, frame, options.mesh, pool.at(error.key).vox_path);
+    const TriangleMesh vox_mesh =
+        ModelMeshFromVox(grid, frame, options.mesh, pool.at(error.key).vox_path);
     cells.push_back(RenderModel(real_mesh, real_box, colors::kLightGray, cell_pixels));
     cells.push_back(RenderModel(vox_mesh, real_box, Rgb(120, 160, 230), cell_pixels));
     captions.push_back(error.key.substr(0, 17) + " real");
@@ -406,7 +416,8 @@ void WriteVoxMeshPicture(const VoxMeshErrorOptions& options, const std::vector<V
   MontageOptions montage;
   montage.columns = 8;
   montage.caption_scale = 1;
-  montage.title = "real ShapeNet mesh (grey) | pool isosurface (blue), Chamfer-L1 in % of the diagonal";
+  montage.title =
+      "real ShapeNet mesh (grey) | pool isosurface (blue), Chamfer-L1 in % of the diagonal";
   montage.title_scale = 2;
   WritePng(png_path, Compose(cells, captions, montage));
 }

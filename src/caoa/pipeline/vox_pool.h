@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include "caoa/io/cad_labels.h"
+#include "caoa/io/scan2cad.h"
 #include "caoa/io/vox_mesh.h"
 #include "caoa/util/shard.h"
 
@@ -24,6 +26,9 @@ struct CadBox {
   Eigen::Vector3d half_extent = Eigen::Vector3d::Zero();
 };
 std::map<std::string, CadBox> ReadCadBoxes(const std::string& annotations);
+// The same from annotations already read (`source` names them in the log).
+std::map<std::string, CadBox> CadBoxesOf(const std::vector<ScanAnnotation>& scans,
+                                         const std::string& source);
 
 // The .vox files of a pool: `index_csv` (Scan2CAD's scannet_cads.csv, "catid,id" rows after a
 // header) when given, else every <synset>/<id>.vox below `vox_root` (with or without its dim32/).
@@ -39,12 +44,14 @@ struct VoxImportOptions {
   std::string out;          // The library root written (required).
   std::string annotations;  // S2C per-scene folder / file or full_annotations.json: each
                             // model's box, hence its frame (required: without a box a model's
-                            // position in its frame is only estimated, ModelFrameFromUnitDiagonal).
-  VoxMeshOptions mesh;      // Isosurface level 0.5 voxel, projected onto the zero set.
-  Shard shard;              // Model k of the pool list belongs to shard k mod N.
-  bool resume = true;       // Keep models whose files exist with the same settings.
-  bool quiet = false;       // No progress output.
-  void Check() const;       // Throws InputError / Error naming the bad option.
+                            // position in its frame is only estimated, ModelFrameFromUnitDiagonal);
+                            // also the models' symmetry labels (io/cad_labels.h).
+  std::string scannet_meta;  // ScanNet's scene lists: the models' splits ("" = all "test").
+  VoxMeshOptions mesh;       // Isosurface level 0.5 voxel, projected onto the zero set.
+  Shard shard;               // Model k of the pool list belongs to shard k mod N.
+  bool resume = true;        // Keep models whose files exist with the same settings.
+  bool quiet = false;        // No progress output.
+  void Check() const;        // Throws InputError / Error naming the bad option.
 };
 
 struct VoxImportReport {
@@ -56,6 +63,7 @@ struct VoxImportReport {
   std::vector<std::string> failed;  // "<key>: <reason>" (a broken .vox: skipped, not indexed).
   bool index_written = false;       // Every pool model has its files: caoa_library.json written.
   size_t indexed = 0;
+  CadLabelReport labels;  // Of the index, when written.
   double seconds = 0.0;
   std::string Summary() const;
 };
@@ -63,8 +71,9 @@ struct VoxImportReport {
 // Meshes this shard's models into `out` in the ShapeNet layout (model_normalized.obj + .json)
 // with a record `caoa_vox_import.json` beside each (source sha256, frame, mesh settings, written
 // last, atomically: a model is done when its record is). When every model of the pool has a
-// record (all shards done), writes the caoa index `caoa_library.json` (category from the synset;
-// symmetry `none` and split `test` until labels are merged in).
+// record (all shards done), writes the caoa index `caoa_library.json`: category from the synset,
+// symmetry label, appearances and conflicts from the annotations and split from the scene lists
+// (the rules of io/cad_labels.h).
 VoxImportReport ImportVoxPool(const VoxImportOptions& options);
 
 // The mesh error of the pool's meshes: for every real mesh under `mesh_roots`

@@ -76,6 +76,9 @@ TEST(VoxPool, ShardsThenResumeGiveTheWholeIndex) {
   EXPECT_EQ(report.estimated_frames, 3u);  // The chair 95d082c7 has a box.
   ASSERT_TRUE(report.index_written) << report.Summary();
   EXPECT_EQ(report.indexed, 8u);
+  // Labels from the same annotation: its two models labelled, the six others not.
+  EXPECT_EQ(report.labels.labelled, 2);
+  EXPECT_EQ(report.labels.unlabelled, 6);
   // scene0000_00 annotates two of them: their frames come from its boxes, the others' are estimated.
   EXPECT_EQ(report.estimated_frames, 3u);  // Of this shard's four (the cabinet has a box).
   const std::vector<CadLibraryEntry> entries = ListCadLibrary(options.out);
