@@ -10,6 +10,7 @@
 #include "caoa/pipeline/benchmark.h"
 #include "caoa/pipeline/box_check_job.h"
 #include "caoa/pipeline/demo.h"
+#include "caoa/pipeline/scan_benchmark.h"
 #include "caoa/pipeline/segmenter_masks.h"
 #include "caoa/pipeline/shipped_models.h"
 #include "caoa/sim/demo_world.h"
@@ -181,6 +182,50 @@ int RunEvalBoxes(int argc, char** argv) {
     std::printf("%s\n%s\n", variant.name.c_str(), variant.boxes.ToMarkdown().c_str());
   }
   std::printf("wrote %s\n", report.report_path.c_str());
+  return 0;
+}
+
+int RunBenchmarkScan(int argc, char** argv) {
+  ScanBenchmarkOptions options;
+  options.models_dir = DefaultModelsDir();
+  options.segmenter = DefaultSegmenterPath();
+  std::string masks = "gt", cache_dir;
+  bool no_refine = false, no_count_assignment = false, quiet = false;
+  CLI::App app(
+      "Align one annotated scan, score it with the Scan2CAD benchmark against its annotation and "
+      "write a per-object table (Markdown + JSON) with renders",
+      "caoa benchmark-scan");
+  app.add_option("--scan", options.scan, "scene folder (ScanNet layout, with aggregation)")
+      ->required();
+  app.add_option("--annotation", options.annotation,
+                 "S2C-Completion per-scene JSON (or a folder of them, or full_annotations.json)")
+      ->required();
+  app.add_option("--library", options.library, "CAD library root (ShapeNet layout)")->required();
+  app.add_option("--cad-appearances", options.cad_appearances,
+                 "retrieve only the scan's counted models (cad_appearances.json, "
+                 "full_annotations.json or a folder of S2C files); default: open retrieval");
+  app.add_option("--masks", masks, "gt (the aggregation) | segmenter (the built-in one)");
+  app.add_option("--segmenter", options.segmenter, "--masks segmenter: the model");
+  app.add_option("--models", options.models_dir, "weights folder (default: the shipped models)");
+  app.add_option("--out", options.out_dir, "output folder")->required();
+  app.add_flag("--no-refine", no_refine, "OCAM's pose without the upright heading refinement");
+  app.add_flag("--no-count-assignment", no_count_assignment,
+               "with --cad-appearances: every object takes its own best model");
+  app.add_option("--threads", options.aligner.num_threads, "LibTorch threads (0 = all cores)");
+  app.add_option("--cache-dir", cache_dir, "library embedding cache (default <out>/cache)");
+  app.add_flag("--quiet", quiet, "no progress output");
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (quiet) Progress::SetEnabled(false);
+  options.masks = ParseScanBenchmarkMasks(masks);
+  options.aligner.refine_pose = !no_refine;
+  options.aligner.respect_candidate_counts = !no_count_assignment;
+  options.aligner.cache_dir = cache_dir;
+  const ScanBenchmarkReport report = RunScanBenchmarkJob(options);
+  std::printf("%s: %d of %d annotated objects aligned (ground truth as predictions: %d)\n",
+              report.title.c_str(), report.score.Aligned(), report.score.benchmark.Total(),
+              report.ground_truth_aligned);
+  std::printf("wrote %s, %s, %s\n", report.table_path.c_str(), report.json_path.c_str(),
+              report.render_path.c_str());
   return 0;
 }
 

@@ -8,5 +8,6 @@ int RunAlign(int argc, char** argv);
 int RunDemo(int argc, char** argv);
 int RunBenchmarkCommand(int argc, char** argv);
 int RunEvalBoxes(int argc, char** argv);
+int RunBenchmarkScan(int argc, char** argv);
 
 }  // namespace caoa

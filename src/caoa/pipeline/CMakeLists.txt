@@ -5,7 +5,7 @@ caoa_add_library(caoa_pipeline
   SOURCES scan_objects.cc cad_pool.cc aligner.cc outputs.cc align_job.cc benchmark.cc
           pose_refinement.cc box_eval.cc learning_curves.cc model_assignment.cc object_size.cc
           align_train_jobs.cc
-          segment_job.cc shipped_models.cc segmenter_masks.cc demo.cc box_check_job.cc
+          segment_job.cc shipped_models.cc segmenter_masks.cc demo.cc box_check_job.cc scan_benchmark.cc
           completion_pictures.cc dataset_pictures.cc
   DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_segment caoa_eval caoa_io
        caoa_nn)
@@ -23,6 +23,9 @@ caoa_add_test(caoa_model_assignment_test SOURCES model_assignment_test.cc DEPS c
 # The pictures of completions and of dataset samples (capcm/ and dataset/ do not draw).
 caoa_add_test(caoa_pictures_test SOURCES pictures_test.cc DEPS caoa_pipeline)
 caoa_add_test(caoa_box_eval_test SOURCES box_eval_test.cc DEPS caoa_pipeline)
+# `caoa benchmark-scan` on the real scene0000_00 (skipped without ../shared/data/real).
+caoa_add_test(caoa_scan_benchmark_test SOURCES scan_benchmark_test.cc DEPS caoa_pipeline
+              TIMEOUT 300)
 # Malformed weight files and checkpoints for every network loader (docs/reliability.md).
 caoa_add_test(caoa_malformed_weights_test SOURCES malformed_weights_test.cc
   DEPS caoa_align caoa_capcm caoa_segment TIMEOUT 300)

@@ -217,6 +217,11 @@ CadAppearances ReadCandidateAppearances(const std::string& path) {
   if (first == '[') {
     return AppearancesFromAnnotations(ReadFullAnnotations(path));
   }
+  // One S2C-Completion per-scene file: a scan record (id_scan, aligned_models).
+  const Json json = ReadJsonFile(path);
+  if (json.is_object() && json.contains("id_scan") && json.contains("aligned_models")) {
+    return AppearancesFromAnnotations({ReadS2cScene(path)});
+  }
   return ReadCadAppearances(path);
 }
 

@@ -42,7 +42,7 @@ struct AlignJobOptions {
   std::string out_dir;
   // The scans' CAD counts, when given, restrict retrieval to each scan's models: a Scan2CAD
   // cad_appearances.json, or annotations they are derived from as `caoa eval` does (a
-  // full_annotations.json or a folder of S2C-Completion per-scene files). A scan it lacks is
+  // full_annotations.json, one S2C-Completion per-scene file or a folder of them). A scan it lacks is
   // aligned against the whole library, with a warning (also in the summary).
   std::string cad_appearances;
   MaskSource masks = MaskSource::kGroundTruth;
