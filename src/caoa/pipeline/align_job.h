@@ -42,8 +42,8 @@ struct AlignJobOptions {
   std::string out_dir;
   // The scans' CAD counts, when given, restrict retrieval to each scan's models: a Scan2CAD
   // cad_appearances.json, or annotations they are derived from as `caoa eval` does (a
-  // full_annotations.json, one S2C-Completion per-scene file or a folder of them). A scan it lacks is
-  // aligned against the whole library, with a warning (also in the summary).
+  // full_annotations.json, one S2C-Completion per-scene file or a folder of them). A scan it lacks
+  // is aligned against the whole library, with a warning (also in the summary).
   std::string cad_appearances;
   MaskSource masks = MaskSource::kGroundTruth;
   std::string predictions_dir;  // kPredictions.
