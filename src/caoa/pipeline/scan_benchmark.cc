@@ -24,6 +24,8 @@ namespace {
 
 // Predictions farther than this from an annotated model without an instance are not tied to it.
 constexpr double kNearestReachM = 1.0;
+// A mask overlapping an instance less is not that object's mask (a bit of it leaked over).
+constexpr double kMinMaskIou = 0.1;
 
 double VertexIou(const std::vector<int>& a_sorted, const std::vector<int>& b_sorted) {
   if (a_sorted.empty() || b_sorted.empty()) return 0.0;
@@ -149,6 +151,7 @@ ScanBenchmarkScore ScoreScanBenchmark(const ScanNetScene& scene, const ScanAnnot
   const size_t num_models = annotation.aligned_models.size();
   std::vector<int> instance_of_model(num_models, -1);  // Index into scene.instances.instances.
   std::vector<TruthInstanceRule> instance_rule(num_models, TruthInstanceRule::kNone);
+  std::vector<bool> ambiguous(num_models, false);
   std::set<int> taken_instances;
   bool any_without_id = false;
   for (size_t m = 0; m < num_models; ++m) {
@@ -179,6 +182,7 @@ ScanBenchmarkScore ScoreScanBenchmark(const ScanNetScene& scene, const ScanAnnot
       }
       instance_of_model[m] = found.instance;
       instance_rule[m] = TruthInstanceRule::kAssociation;
+      ambiguous[m] = found.status == AssociationStatus::kAmbiguous;
       taken_instances.insert(found.instance);
     }
   }
@@ -194,6 +198,7 @@ ScanBenchmarkScore ScoreScanBenchmark(const ScanNetScene& scene, const ScanAnnot
     object.annotated_model = model.Key();
     object.symmetry = model.sym;
     object.instance_rule = instance_rule[m];
+    object.association_ambiguous = ambiguous[m];
     if (instance_of_model[m] >= 0) {
       const ScanInstance& instance = scene.instances.instances[instance_of_model[m]];
       object.instance_object_id = instance.object_id;
@@ -212,11 +217,11 @@ ScanBenchmarkScore ScoreScanBenchmark(const ScanNetScene& scene, const ScanAnnot
     const int instance = instance_of_model[object.model_index];
     if (object.prediction_row >= 0 || instance < 0) continue;
     const std::vector<int> truth = Sorted(scene.instances.instances[instance].vertices);
-    double best = 0.0;
+    double best = kMinMaskIou;
     for (size_t r = 0; r < data.size(); ++r) {
       if (row_owner[r] >= 0) continue;
       const double iou = VertexIou(row_vertices[r], truth);
-      if (iou > best) {
+      if (iou >= best) {
         best = iou;
         object.prediction_row = static_cast<int>(r);
       }
@@ -297,7 +302,8 @@ std::string ScanBenchmarkMarkdown(const ScanBenchmarkScore& score, const std::st
   for (const ScanObjectScore& o : score.objects) {
     const std::string instance = o.instance_object_id >= 0
                                      ? StrCat(o.instance_object_id, " ", o.instance_label, " (",
-                                              TruthInstanceRuleName(o.instance_rule), ")")
+                                              TruthInstanceRuleName(o.instance_rule),
+                                              o.association_ambiguous ? ", ambiguous" : "", ")")
                                      : "-";
     if (o.prediction_row < 0) {
       std::snprintf(line, sizeof(line),
@@ -348,6 +354,7 @@ Json ScanBenchmarkJson(const ScanBenchmarkScore& score, const BenchmarkOptions& 
                 {"annotated_model", o.annotated_model},
                 {"symmetry", SymmetryLabel(o.symmetry)},
                 {"instance_rule", TruthInstanceRuleName(o.instance_rule)},
+                {"association_ambiguous", o.association_ambiguous},
                 {"instance_object_id", o.instance_object_id},
                 {"instance_label", o.instance_label},
                 {"aligned", o.aligned},

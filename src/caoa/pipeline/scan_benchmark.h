@@ -41,7 +41,7 @@ const char* TruthInstanceRuleName(TruthInstanceRule rule);  // "none", "id", "as
 enum class PredictionRule {
   kNone,       // No prediction of the scan could be tied to it.
   kBenchmark,  // The benchmark matched this prediction to it (it is aligned).
-  kMask,       // The prediction whose mask overlaps the model's instance most (vertex IoU).
+  kMask,       // The prediction whose mask overlaps the model's instance most (vertex IoU >= 0.1).
   kNearest,    // No instance: the nearest prediction of the same benchmark class within 1 m.
 };
 const char* PredictionRuleName(PredictionRule rule);  // "none", "benchmark", "mask", "nearest".
@@ -52,9 +52,10 @@ struct ScanObjectScore {
   std::string annotated_model;          // "catid_id".
   Symmetry symmetry = Symmetry::kNone;  // Annotated.
   TruthInstanceRule instance_rule = TruthInstanceRule::kNone;
-  int instance_object_id = -1;  // Aggregation objectId of its instance, -1 none.
-  std::string instance_label;   // Raw ScanNet label of that instance.
-  bool aligned = false;         // Counted by the benchmark.
+  bool association_ambiguous = false;  // kAssociation: matched, but not clearly (association.h).
+  int instance_object_id = -1;         // Aggregation objectId of its instance, -1 none.
+  std::string instance_label;          // Raw ScanNet label of that instance.
+  bool aligned = false;                // Counted by the benchmark.
   PredictionRule prediction_rule = PredictionRule::kNone;
   int prediction_row = -1;      // 0-based data row of the predicted CSV (= object index).
   std::string retrieved_model;  // "catid_id" of that row.
