@@ -336,6 +336,16 @@ std::string ScanBenchmarkMarkdown(const ScanBenchmarkScore& score, const std::st
                   bold(o.scale_ok, s).c_str(), ratio, mask.c_str(), o.aligned ? "yes" : "no");
     out += line;
   }
+  int uncounted_passes = 0;  // Poses within all three thresholds the benchmark does not count.
+  for (const ScanObjectScore& o : score.objects) {
+    uncounted_passes += o.PoseWithinThresholds() && !o.aligned;
+  }
+  if (uncounted_passes > 0) {
+    out += StrCat("\n", uncounted_passes,
+                  " more objects have a prediction of their class within all three thresholds "
+                  "that the benchmark does not count (its model is beyond the scan's counts, or "
+                  "the row was used up by another object).\n");
+  }
   out += StrCat("\n", score.unattributed_rows.size(),
                 " prediction rows are tied to no annotated object");
   if (!score.unattributed_rows.empty()) {
@@ -373,6 +383,7 @@ Json ScanBenchmarkJson(const ScanBenchmarkScore& score, const BenchmarkOptions& 
       row["translation_ok"] = o.translation_ok;
       row["rotation_ok"] = o.rotation_ok;
       row["scale_ok"] = o.scale_ok;
+      row["pose_within_thresholds"] = o.PoseWithinThresholds();
     }
     objects.push_back(row);
   }

@@ -66,6 +66,12 @@ struct ScanObjectScore {
   AlignmentErrors errors;       // Of that row against this model (benchmark formulas).
   Eigen::Vector3d scale_ratio = Eigen::Vector3d::Zero();  // Predicted / annotated, per axis.
   bool translation_ok = false, rotation_ok = false, scale_ok = false;
+  // All three tests pass with a model of the annotated synset, counted or not.
+  bool PoseWithinThresholds() const {
+    return translation_ok && rotation_ok && scale_ok &&
+           retrieved_model.substr(0, retrieved_model.find('_')) ==
+               annotated_model.substr(0, annotated_model.find('_'));
+  }
 };
 
 struct ScanBenchmarkScore {
