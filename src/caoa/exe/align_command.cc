@@ -211,6 +211,9 @@ int RunBenchmarkScan(int argc, char** argv) {
   app.add_flag("--no-refine", no_refine, "OCAM's pose without the upright heading refinement");
   app.add_flag("--no-count-assignment", no_count_assignment,
                "with --cad-appearances: every object takes its own best model");
+  app.add_option("--front-prior", options.aligner.refinement.front_prior_tolerance,
+                 "turn a refined pose whose front faces away from the scan's objects by 180 "
+                 "degrees when that fits at most (1 + this) times worse (0 = off)");
   app.add_option("--threads", options.aligner.num_threads, "LibTorch threads (0 = all cores)");
   app.add_option("--cache-dir", cache_dir, "library embedding cache (default <out>/cache)");
   app.add_flag("--quiet", quiet, "no progress output");

@@ -617,12 +617,24 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
   // on the val world.
   stage.Restart();
   if (options.method == AlignMethod::kCaoa && options.refine_pose) {
+    // Where fronts face (front_prior_tolerance): the centroid of the scan's objects.
+    Eigen::Vector3d objects_centroid = Eigen::Vector3d::Zero();
+    int num_objects = 0;
+    for (const ObjectWork& item : work) {
+      if (item.failed || item.points.empty()) continue;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (const Vector3f& p : item.points) sum += p.cast<double>();
+      objects_centroid += sum / static_cast<double>(item.points.size());
+      ++num_objects;
+    }
+    if (num_objects > 0) objects_centroid /= num_objects;
+    const Eigen::Vector3d* facing = num_objects > 1 ? &objects_centroid : nullptr;
     ParallelFor(
         static_cast<int>(candidates.size()), ResolveThreadCount(options.num_threads), [&](int j) {
           PoseCandidate& candidate = candidates[j];
           const ObjectWork& item = work[candidate.object];
           const RefinedPose refined = RefinePoseUpright(item.points, item.completed, *candidate.cad,
-                                                        candidate.pose, options.refinement);
+                                                        candidate.pose, options.refinement, facing);
           candidate.pose = refined.pose;
           candidate.refinement_score = refined.score;
         });

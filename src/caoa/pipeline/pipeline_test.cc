@@ -996,5 +996,44 @@ TEST(PoseRefinementTest, RecoversTheHeadingOfAnUprightObjectFromAWrongGuess) {
   EXPECT_THROW(RefinePoseUpright(observed, full, cad, guess, tiny_search), Error);
 }
 
+// The front prior (off by default) turns a pose whose front (CAD -Z) faces away from the facing
+// point by 180 degrees when the turned pose fits within the tolerance, and only then.
+TEST(PoseRefinementTest, FrontPriorTurnsAPoseFacingAwayWithinItsTolerance) {
+  const CadModel cabinet = GenerateCadModel("cabinet", 3);
+  const Points cad = SampleMeshPoints(cabinet.mesh, 2048, 1);
+  Pose9 truth;
+  truth.rotation = Eigen::Quaterniond(UprightRotation(0.4));
+  truth.translation = Eigen::Vector3d(1.0, 2.0, 0.5);
+  truth.scale = Eigen::Vector3d(0.8, 1.0, 0.6);
+  const Points full = TransformedPoints(truth.Matrix(), SampleMeshPoints(cabinet.mesh, 4096, 2));
+  const Eigen::Vector3d front = UprightRotation(0.4) * Eigen::Vector3d(0, 0, -1);
+  const Eigen::Vector3d ahead = truth.translation + 3.0 * front;
+  const Eigen::Vector3d behind = truth.translation - 3.0 * front;
+  const auto front_of = [](const RefinedPose& r) {
+    return (r.pose.RotationMatrix() * Eigen::Vector3d(0, 0, -1)).eval();
+  };
+  const RefinedPose plain = RefinePoseUpright(full, full, cad, truth);
+  ASSERT_GT(front_of(plain).dot(front), 0.99);
+  PoseRefinementOptions prior;
+  prior.front_prior_tolerance = 10.0f;  // Any turned fit is close enough.
+  // Facing the point already, or the prior off: the pose of the plain refinement.
+  const RefinedPose facing = RefinePoseUpright(full, full, cad, truth, prior, &ahead);
+  EXPECT_EQ(facing.pose.rotation.coeffs(), plain.pose.rotation.coeffs());
+  const RefinedPose off = RefinePoseUpright(full, full, cad, truth, PoseRefinementOptions(), &behind);
+  EXPECT_EQ(off.pose.rotation.coeffs(), plain.pose.rotation.coeffs());
+  // Facing away: turned, with its own fit score.
+  const RefinedPose turned = RefinePoseUpright(full, full, cad, truth, prior, &behind);
+  EXPECT_LT(front_of(turned).dot(front), -0.99);
+  EXPECT_GE(turned.score, plain.score);
+  // A tolerance below the turned pose's loss keeps the pose.
+  if (turned.score > plain.score * 1.001) {
+    prior.front_prior_tolerance = 0.5f * static_cast<float>(turned.score / plain.score - 1.0);
+    const RefinedPose kept = RefinePoseUpright(full, full, cad, truth, prior, &behind);
+    EXPECT_EQ(kept.pose.rotation.coeffs(), plain.pose.rotation.coeffs());
+  }
+  prior.front_prior_tolerance = -1.0f;
+  EXPECT_THROW(RefinePoseUpright(full, full, cad, truth, prior, &behind), Error);
+}
+
 }  // namespace
 }  // namespace caoa

@@ -17,6 +17,7 @@ void PoseRefinementOptions::Check() const {
   CAOA_CHECK(search_finalists >= 1) << "search finalists " << search_finalists;
   CAOA_CHECK(trim_distance_m > 0.0f) << "trim distance " << trim_distance_m;
   CAOA_CHECK(completion_weight >= 0.0f) << "completion weight " << completion_weight;
+  CAOA_CHECK(front_prior_tolerance >= 0.0f) << "front prior tolerance " << front_prior_tolerance;
 }
 
 Eigen::Matrix3d UprightRotation(double yaw) {
@@ -171,7 +172,8 @@ class UprightFitter {
 }  // namespace
 
 RefinedPose RefinePoseUpright(const Points& observed, const Points& completed, const Points& cad,
-                              const Pose9& initial, const PoseRefinementOptions& options) {
+                              const Pose9& initial, const PoseRefinementOptions& options,
+                              const Eigen::Vector3d* facing_point) {
   options.Check();
   CAOA_CHECK(!observed.empty() && !cad.empty()) << "pose refinement needs object and CAD points";
   CAOA_CHECK((initial.scale.array() > 0.0).all()) << "pose refinement needs a positive scale";
@@ -211,6 +213,16 @@ RefinedPose RefinePoseUpright(const Points& observed, const Points& completed, c
   }
   Hypothesis best = *std::min_element(hypotheses.begin(), hypotheses.end(), by_score);
   best.score = fitter.Fit(&best, options.final_iterations);
+  if (facing_point != nullptr && options.front_prior_tolerance > 0) {
+    const Eigen::Vector3d front = UprightRotation(best.yaw) * Eigen::Vector3d(0, 0, -1);
+    const Eigen::Vector3d toward = *facing_point - best.translation;
+    if (front.head<2>().dot(toward.head<2>()) < 0) {
+      Hypothesis turned = best;
+      turned.yaw += M_PI;
+      turned.score = fitter.Fit(&turned, options.final_iterations);
+      if (turned.score <= best.score * (1.0 + options.front_prior_tolerance)) best = turned;
+    }
+  }
   result.score = best.score;
   result.pose.translation = best.translation;
   result.pose.rotation = Eigen::Quaterniond(UprightRotation(best.yaw)).normalized();

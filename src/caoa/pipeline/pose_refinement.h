@@ -35,7 +35,14 @@ struct PoseRefinementOptions {
   // dominate; pairs beyond it do not pull the ICP.
   float trim_distance_m = 0.15f;
   float completion_weight = 1.0f;  // Weight of the CAD -> completion term.
-  void Check() const;              // Throws caoa::Error.
+  // Ours, off by default (0). The front / back ambiguity of box-like models: when the returned
+  // pose's front (CAD -Z) faces away from `facing_point` (RefinePoseUpright) and the pose turned
+  // by 180 degrees, polished the same way, scores at most (1 + front_prior_tolerance) times as
+  // much, the turned pose is returned. In the real S2C-Completion annotation the front of 96% of
+  // the cabinets, 94% of the bookshelves and 88% of the sofas without symmetry faces the centroid
+  // of the scan's other objects (docs/end-to-end.md, "Real scene0000_00, 9-DoF").
+  float front_prior_tolerance = 0.0f;
+  void Check() const;  // Throws caoa::Error.
 };
 
 struct RefinedPose {
@@ -47,9 +54,11 @@ struct RefinedPose {
 // `observed`: the object's scan points (scan frame, +Z up); `completed`: CAPCM's completion
 // (may be empty); `cad`: CAD points in the CAD frame (+Y up); `initial`: the network's
 // scan_from_cad. Throws caoa::Error on empty inputs or a non-positive scale.
+// `facing_point` (scan frame; null = none): where fronts face, for front_prior_tolerance.
 RefinedPose RefinePoseUpright(const Points& observed, const Points& completed, const Points& cad,
                               const Pose9& initial,
-                              const PoseRefinementOptions& options = PoseRefinementOptions());
+                              const PoseRefinementOptions& options = PoseRefinementOptions(),
+                              const Eigen::Vector3d* facing_point = nullptr);
 
 // The rotation that takes the CAD frame (+Y up, front -Z) upright into the scan frame (+Z up)
 // with heading `yaw` (the CAD's +Z axis turned to (cos yaw, sin yaw, 0)).
