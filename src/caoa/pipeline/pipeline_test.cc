@@ -309,6 +309,13 @@ TEST_F(PipelineTest, CadAppearancesFromAnnotationsAndScansTheyLack) {
   EXPECT_EQ(ReadCandidateAppearances(dir_->File("world/scan2cad/cad_appearances.json")), counts);
   EXPECT_EQ(ReadCandidateAppearances(dir_->File("world/scan2cad/full_annotations.json")), counts);
   EXPECT_EQ(ReadCandidateAppearances(dir_->File("world/s2c_completion/per_scene")), counts);
+  // One per-scene file: the counts of its scan.
+  const std::vector<std::string> per_scene =
+      ListFiles(dir_->File("world/s2c_completion/per_scene"), ".json");
+  ASSERT_FALSE(per_scene.empty());
+  const CadAppearances one = ReadCandidateAppearances(per_scene.front());
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one.begin()->second, counts.at(one.begin()->first));
 
   ScopedTempDir out;
   CadAppearances first_only;
