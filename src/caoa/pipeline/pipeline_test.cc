@@ -1026,7 +1026,8 @@ TEST(PoseRefinementTest, FrontPriorTurnsAPoseFacingAwayWithinItsTolerance) {
   // Facing the point already, or the prior off: the pose of the plain refinement.
   const RefinedPose facing = RefinePoseUpright(full, full, cad, truth, prior, &ahead);
   EXPECT_EQ(facing.pose.rotation.coeffs(), plain.pose.rotation.coeffs());
-  const RefinedPose off = RefinePoseUpright(full, full, cad, truth, PoseRefinementOptions(), &behind);
+  const RefinedPose off =
+      RefinePoseUpright(full, full, cad, truth, PoseRefinementOptions(), &behind);
   EXPECT_EQ(off.pose.rotation.coeffs(), plain.pose.rotation.coeffs());
   // Facing away: turned, with its own fit score.
   const RefinedPose turned = RefinePoseUpright(full, full, cad, truth, prior, &behind);
