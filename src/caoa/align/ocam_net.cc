@@ -106,9 +106,9 @@ struct OcamNetImpl : torch::nn::Module {
   explicit OcamNetImpl(const OcamOptions& options) : options(options) {
     const int c = options.base_channels;
     backbone = register_module(
-        "backbone", torch::nn::Sequential(Conv(1, c), torch::nn::ReLU(), Conv(c, 2 * c),
-                                          torch::nn::ReLU(), Conv(2 * c, 4 * c), torch::nn::ReLU(),
-                                          torch::nn::Flatten()));
+        "backbone",
+        torch::nn::Sequential(Conv(1, c), torch::nn::ReLU(), Conv(c, 2 * c), torch::nn::ReLU(),
+                              Conv(2 * c, 4 * c), torch::nn::ReLU(), torch::nn::Flatten()));
     const int cells = (options.grid_resolution + 7) / 8;  // Three stride-2 halvings (ceil).
     // The flattened grid keeps where features are, which a global pool would discard.
     backbone_fc = register_module(
@@ -309,12 +309,13 @@ OcamLossTerms ComputeOcamLoss(const Pose9& predicted_scan_from_cad, const OcamEx
   torch::NoGradGuard no_grad;
   const ObjectFrame frame = ObjectFrame::FromPoints(example.object);
   const torch::Tensor object =
-      PointsToTensor(ResamplePoints(frame.ToFrame(example.object), chamfer_points, 11)).unsqueeze(0);
+      PointsToTensor(ResamplePoints(frame.ToFrame(example.object), chamfer_points, 11))
+          .unsqueeze(0);
   const torch::Tensor cad =
       PointsToTensor(ResamplePoints(example.cad, chamfer_points, 12)).unsqueeze(0);
-  const LossTensors l = PoseLoss(PoseTensorsOf({frame.PoseToFrame(predicted_scan_from_cad)}),
-                                 PoseTensorsOf({frame.PoseToFrame(example.scan_from_cad)}), cad,
-                                 object, loss);
+  const LossTensors l =
+      PoseLoss(PoseTensorsOf({frame.PoseToFrame(predicted_scan_from_cad)}),
+               PoseTensorsOf({frame.PoseToFrame(example.scan_from_cad)}), cad, object, loss);
   return {l.total.item<double>(), l.chamfer.item<double>(), l.translation.item<double>(),
           l.rotation.item<double>(), l.scale.item<double>()};
 }
@@ -395,30 +396,44 @@ OcamTrainResult TrainOcam(const std::vector<OcamExample>& train,
   const size_t batch_size = options.loop.batch_size;
   TrainingHooks hooks;
   hooks.steps_per_epoch = (train.size() + batch_size - 1) / batch_size;
-  hooks.train_epoch = [&](int epoch, Progress* progress) {
+  hooks.train_epoch = [&](int epoch, DataParallel& parallel, Progress* progress) {
     Rng rng(DeriveSeed(options.loop.seed, "ocam_epoch", epoch));
     std::vector<size_t> order(train.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.UniformInt(0, i - 1)]);
+    for (size_t i = order.size(); i > 1; --i)
+      std::swap(order[i - 1], order[rng.UniformInt(0, i - 1)]);
     double loss_sum = 0.0;
-    for (size_t start = 0; start < order.size(); start += batch_size) {
+    for (const BatchShard& shard : parallel.Batches(order.size(), batch_size)) {
+      // Every rank draws the whole global batch's rotations (the same stream as one process)
+      // and keeps its part's.
       std::vector<OcamExample> augmented;
-      for (size_t i = start; i < std::min(order.size(), start + batch_size); ++i) {
+      for (size_t i = shard.begin; i < shard.end; ++i) {
         const OcamExample& e = train[order[i]];
-        augmented.push_back(options.augment_rotation ? RotatedExample(e, rng.Uniform(0, 2 * M_PI))
-                                                     : e);
+        const bool mine = i >= shard.local_begin && i < shard.local_end;
+        if (options.augment_rotation) {
+          const double angle = rng.Uniform(0, 2 * M_PI);
+          if (mine) augmented.push_back(RotatedExample(e, angle));
+        } else if (mine) {
+          augmented.push_back(e);
+        }
       }
+      const uint64_t batch_seed = rng.NextU64();
       std::vector<const OcamExample*> batch;
       for (const OcamExample& e : augmented) batch.push_back(&e);
-      const LossTensors l = BatchLoss(impl, batch, options.loss, rng.NextU64());
       optimizer.zero_grad();
-      l.total.backward();
+      if (!batch.empty()) {
+        const LossTensors l = BatchLoss(impl, batch, options.loss, batch_seed);
+        l.total.backward();
+        const double value = l.total.item<double>();
+        loss_sum += value * batch.size();
+        progress->Advance(1, StrCat("loss ", value));
+      } else {
+        progress->Advance(1);
+      }
+      parallel.AverageGradients(*impl.net, batch.size(), shard.global_size());
       optimizer.step();
-      const double value = l.total.item<double>();
-      loss_sum += value * batch.size();
-      progress->Advance(1, StrCat("loss ", value));
     }
-    return loss_sum / train.size();
+    return parallel.Sum({loss_sum})[0] / train.size();
   };
   if (!validation.empty()) {
     hooks.validate = [&](EpochRecord* record) {
@@ -441,7 +456,10 @@ OcamTrainResult TrainOcam(const std::vector<OcamExample>& train,
   const TrainingRun run =
       NamedTrainingRun(options.loop.output_dir, "ocam", kOcamKind, OcamOptionValues(options.model));
   result.history = RunTrainingLoop(options.loop, run, *impl.net, optimizer, hooks).history;
-  if (!validation.empty()) result.validation = EvaluateOcam(result.net, validation);
+  // Rank 0 alone evaluates (the other ranks' result has only the weights).
+  if (!validation.empty() && options.loop.distributed.is_main()) {
+    result.validation = EvaluateOcam(result.net, validation);
+  }
   return result;
 }
 

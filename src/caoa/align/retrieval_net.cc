@@ -60,16 +60,17 @@ struct PointNetImpl : torch::nn::Module {
       in = width;
     }
     register_module("point_mlp", point_mlp);
-    head = register_module("head", torch::nn::Sequential(torch::nn::Linear(in, in), torch::nn::ReLU(),
-                                                         torch::nn::Linear(in, options.embedding_dim)));
+    head = register_module("head",
+                           torch::nn::Sequential(torch::nn::Linear(in, in), torch::nn::ReLU(),
+                                                 torch::nn::Linear(in, options.embedding_dim)));
   }
 
   // [B, N, 3] -> unit-norm [B, E].
   torch::Tensor forward(const torch::Tensor& points) {
     CheckTensor(points, {-1, -1, 3}, "PointNet input");
     const torch::Tensor pooled = std::get<0>(point_mlp->forward(points).max(1));
-    return torch::nn::functional::normalize(
-        head->forward(pooled), torch::nn::functional::NormalizeFuncOptions().dim(1));
+    return torch::nn::functional::normalize(head->forward(pooled),
+                                            torch::nn::functional::NormalizeFuncOptions().dim(1));
   }
 
   RetrievalOptions options;
@@ -302,41 +303,54 @@ RetrievalTrainResult TrainRetrieval(const std::vector<RetrievalExample>& train,
   const size_t batch_size = std::max(2, options.loop.batch_size);
   TrainingHooks hooks;
   hooks.steps_per_epoch = (train.size() + batch_size - 1) / batch_size;
-  hooks.train_epoch = [&](int epoch, Progress* progress) {
+  hooks.train_epoch = [&](int epoch, DataParallel& parallel, Progress* progress) {
     Rng rng(DeriveSeed(options.loop.seed, "retrieval_epoch", epoch));
     std::vector<size_t> order(train.size());
     std::iota(order.begin(), order.end(), 0);
-    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.UniformInt(0, i - 1)]);
+    for (size_t i = order.size(); i > 1; --i)
+      std::swap(order[i - 1], order[rng.UniformInt(0, i - 1)]);
     double loss_sum = 0.0;
     size_t counted = 0;
-    for (size_t start = 0; start + 1 < order.size(); start += batch_size) {
+    for (const BatchShard& shard : parallel.Batches(order.size(), batch_size)) {
+      if (shard.global_size() < 2) continue;  // A lone pair has no negatives.
+      // Every rank draws the whole global batch's numbers (the same stream as one process) and
+      // keeps its part's. InfoNCE's negatives are the pairs of the rank's part (as under DDP).
       std::vector<Points> objects, cads;
       std::vector<std::string> keys;
       std::vector<uint64_t> seeds;
-      for (size_t i = start; i < std::min(order.size(), start + batch_size); ++i) {
+      for (size_t i = shard.begin; i < shard.end; ++i) {
         const RetrievalExample& e = train[order[i]];
-        const Points& cad = by_key[e.cad_key]->points;
         const double a = options.augment_rotation ? rng.Uniform(0, 2 * M_PI) : 0.0;
         const double c = options.augment_rotation ? rng.Uniform(0, 2 * M_PI) : 0.0;
+        const uint64_t seed = rng.NextU64();
+        if (i < shard.local_begin || i >= shard.local_end) continue;
+        const Points& cad = by_key[e.cad_key]->points;
         // Each side about its own frame's up axis: scans are +Z up, CAD models +Y up.
-        objects.push_back(
-            a != 0.0 ? RotatedAboutAxis(e.object, ScanUpAxis(), a, Centroid(e.object)) : e.object);
+        objects.push_back(a != 0.0 ? RotatedAboutAxis(e.object, ScanUpAxis(), a, Centroid(e.object))
+                                   : e.object);
         cads.push_back(c != 0.0 ? RotatedAboutAxis(cad, CadUpAxis(), c, Vector3f::Zero()) : cad);
         keys.push_back(e.cad_key);
-        seeds.push_back(rng.NextU64());
+        seeds.push_back(seed);
       }
-      if (keys.size() < 2) continue;  // A lone pair has no negatives.
-      const torch::Tensor loss =
-          InfoNceLoss(impl.net->forward(impl.Prepare(objects, seeds)),
-                      impl.net->forward(impl.Prepare(cads, seeds)), keys, options.model.temperature);
       optimizer.zero_grad();
-      loss.backward();
+      const bool has_negatives = keys.size() >= 2;
+      if (has_negatives) {
+        const torch::Tensor loss = InfoNceLoss(impl.net->forward(impl.Prepare(objects, seeds)),
+                                               impl.net->forward(impl.Prepare(cads, seeds)), keys,
+                                               options.model.temperature);
+        loss.backward();
+        loss_sum += loss.item<double>() * keys.size();
+        counted += keys.size();
+        progress->Advance(1, StrCat("loss ", loss.item<double>()));
+      } else {
+        progress->Advance(1);
+      }
+      // A part of one pair has no negatives: it contributes no gradient.
+      parallel.AverageGradients(*impl.net, has_negatives ? keys.size() : 0, shard.global_size());
       optimizer.step();
-      loss_sum += loss.item<double>() * keys.size();
-      counted += keys.size();
-      progress->Advance(1, StrCat("loss ", loss.item<double>()));
     }
-    return counted > 0 ? loss_sum / counted : 0.0;
+    const std::vector<double> sums = parallel.Sum({loss_sum, static_cast<double>(counted)});
+    return sums[1] > 0 ? sums[0] / sums[1] : 0.0;
   };
   if (!validation.empty()) {
     hooks.validate = [&](EpochRecord* record) {
@@ -348,27 +362,27 @@ RetrievalTrainResult TrainRetrieval(const std::vector<RetrievalExample>& train,
         keys.push_back(e.cad_key);
       }
       const std::vector<uint64_t> seeds(keys.size(), 1);
-      record->validation_loss =
-          keys.size() >= 2
-              ? InfoNceLoss(impl.net->forward(impl.Prepare(objects, seeds)),
-                            impl.net->forward(impl.Prepare(cads, seeds)), keys,
-                            options.model.temperature)
-                    .item<double>()
-              : std::numeric_limits<double>::quiet_NaN();
+      record->validation_loss = keys.size() >= 2
+                                    ? InfoNceLoss(impl.net->forward(impl.Prepare(objects, seeds)),
+                                                  impl.net->forward(impl.Prepare(cads, seeds)),
+                                                  keys, options.model.temperature)
+                                          .item<double>()
+                                    : std::numeric_limits<double>::quiet_NaN();
       const RetrievalMetrics m =
           EvaluateRetrieval(result.net, BuildRetrievalIndex(result.net, library, ""), validation,
                             RetrievalPool::Kind::kWholeLibrary);
-      record->metrics = {{"top1_exact", m.top1_exact}, {"top5_exact", m.top5_exact},
+      record->metrics = {{"top1_exact", m.top1_exact},
+                         {"top5_exact", m.top5_exact},
                          {"top1_category", m.top1_category}};
     };
   }
   const TrainingRun run = NamedTrainingRun(options.loop.output_dir, "retrieval", kRetrievalKind,
                                            RetrievalOptionValues(options.model));
   result.history = RunTrainingLoop(options.loop, run, *impl.net, optimizer, hooks).history;
-  if (!validation.empty()) {
-    result.validation =
-        EvaluateRetrieval(result.net, BuildRetrievalIndex(result.net, library, ""), validation,
-                          RetrievalPool::Kind::kWholeLibrary);
+  // Rank 0 alone evaluates (the other ranks' result has only the weights).
+  if (!validation.empty() && options.loop.distributed.is_main()) {
+    result.validation = EvaluateRetrieval(result.net, BuildRetrievalIndex(result.net, library, ""),
+                                          validation, RetrievalPool::Kind::kWholeLibrary);
   }
   return result;
 }

@@ -62,9 +62,9 @@ struct SemNetImpl : torch::nn::Module {
         torch::nn::TransformerEncoderLayerOptions(width, options.num_heads)
             .dim_feedforward(options.feedforward_dim)
             .dropout(0.0));
-    encoder = register_module(
-        "encoder",
-        torch::nn::TransformerEncoder(torch::nn::TransformerEncoderOptions(layer, options.num_layers)));
+    encoder = register_module("encoder",
+                              torch::nn::TransformerEncoder(
+                                  torch::nn::TransformerEncoderOptions(layer, options.num_layers)));
     projection = register_module("projection", torch::nn::Linear(2 * width, width));
     norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({width})));
     head = register_module("head", Mlp(width, 64, options.NumClasses()));
@@ -76,8 +76,7 @@ struct SemNetImpl : torch::nn::Module {
     const torch::Tensor tokens = patch + position_mlp->forward(centers);
     // LibTorch 1.13's transformer takes [sequence, batch, feature].
     const torch::Tensor mixed = encoder->forward(tokens.transpose(0, 1)).transpose(0, 1);
-    const torch::Tensor pooled =
-        torch::cat({std::get<0>(mixed.max(1)), mixed.mean(1)}, /*dim=*/1);
+    const torch::Tensor pooled = torch::cat({std::get<0>(mixed.max(1)), mixed.mean(1)}, /*dim=*/1);
     return norm->forward(projection->forward(pooled));
   }
 
@@ -265,9 +264,8 @@ torch::Tensor SemTargets(const std::vector<const SemExample*>& batch, SemTask ta
 }
 
 torch::Tensor SemLoss(const torch::Tensor& logits, const torch::Tensor& targets, SemTask task) {
-  return task == SemTask::kBinary
-             ? torch::binary_cross_entropy_with_logits(logits, targets)
-             : torch::nn::functional::cross_entropy(logits, targets);
+  return task == SemTask::kBinary ? torch::binary_cross_entropy_with_logits(logits, targets)
+                                  : torch::nn::functional::cross_entropy(logits, targets);
 }
 
 // Loss and confusion matrix of `examples` in evaluation mode.
@@ -315,8 +313,7 @@ void SemTrainOptions::Check() const {
 }
 
 SemTrainResult TrainSem(const std::vector<SemExample>& train,
-                        const std::vector<SemExample>& validation,
-                        const SemTrainOptions& options) {
+                        const std::vector<SemExample>& validation, const SemTrainOptions& options) {
   options.Check();
   CAOA_CHECK(!train.empty()) << "SEM training without examples";
   SemTrainResult result{SymmetryEncoder(options.model, options.loop.seed), {}, {}};
@@ -328,31 +325,39 @@ SemTrainResult TrainSem(const std::vector<SemExample>& train,
   const SemTask task = options.model.task;
   TrainingHooks hooks;
   hooks.steps_per_epoch = (train.size() + batch_size - 1) / batch_size;
-  hooks.train_epoch = [&](int epoch, Progress* progress) {
+  hooks.train_epoch = [&](int epoch, DataParallel& parallel, Progress* progress) {
     std::vector<size_t> order(train.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
     Rng rng(DeriveSeed(options.loop.seed, "sem_order", epoch));
-    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.UniformInt(0, i - 1)]);
+    for (size_t i = order.size(); i > 1; --i)
+      std::swap(order[i - 1], order[rng.UniformInt(0, i - 1)]);
     double loss_sum = 0.0;
-    for (size_t start = 0; start < order.size(); start += batch_size) {
+    for (const BatchShard& shard : parallel.Batches(order.size(), batch_size)) {
       std::vector<const SemExample*> batch;
       std::vector<Points> sets;
       std::vector<uint64_t> seeds;
-      for (size_t i = start; i < std::min(order.size(), start + batch_size); ++i) {
+      for (size_t i = shard.local_begin; i < shard.local_end; ++i) {
         batch.push_back(&train[order[i]]);
         sets.push_back(train[order[i]].cad_points);
-        seeds.push_back(options.augment ? DeriveSeed(options.loop.seed, "sem_aug", epoch * 1000003ull + order[i]) : 1);
+        seeds.push_back(options.augment ? DeriveSeed(options.loop.seed, "sem_aug",
+                                                     epoch * 1000003ull + order[i])
+                                        : 1);
       }
-      const auto [centers, local] = impl.Prepare(sets, seeds, options.augment ? 0.002 : 0.0);
-      const torch::Tensor loss =
-          SemLoss(impl.net->Logits(impl.net->Embed(centers, local)), SemTargets(batch, task), task);
       optimizer.zero_grad();
-      loss.backward();
+      if (!batch.empty()) {
+        const auto [centers, local] = impl.Prepare(sets, seeds, options.augment ? 0.002 : 0.0);
+        const torch::Tensor loss = SemLoss(impl.net->Logits(impl.net->Embed(centers, local)),
+                                           SemTargets(batch, task), task);
+        loss.backward();
+        loss_sum += loss.item<double>() * batch.size();
+        progress->Advance(1, StrCat("loss ", loss.item<double>()));
+      } else {
+        progress->Advance(1);
+      }
+      parallel.AverageGradients(*impl.net, batch.size(), shard.global_size());
       optimizer.step();
-      loss_sum += loss.item<double>() * batch.size();
-      progress->Advance(1, StrCat("loss ", loss.item<double>()));
     }
-    return loss_sum / train.size();
+    return parallel.Sum({loss_sum})[0] / train.size();
   };
   if (!validation.empty()) {
     hooks.validate = [&](EpochRecord* record) {
@@ -366,16 +371,18 @@ SemTrainResult TrainSem(const std::vector<SemExample>& train,
       NamedTrainingRun(options.loop.output_dir, "sem", kSemKind, SemOptionValues(options.model));
   result.history = RunTrainingLoop(options.loop, run, *impl.net, optimizer, hooks).history;
   impl.net->eval();
-  result.validation = EvaluateSem(result.encoder, validation);
+  // Rank 0 alone evaluates (the other ranks' result has only the weights).
+  if (options.loop.distributed.is_main()) {
+    result.validation = EvaluateSem(result.encoder, validation);
+  }
   return result;
 }
 
 EmbeddingCache BuildSemEmbeddingCache(const SymmetryEncoder& encoder,
-                                      const std::vector<CadModel>& models,
-                                      const std::string& path, uint64_t seed) {
+                                      const std::vector<CadModel>& models, const std::string& path,
+                                      uint64_t seed) {
   const std::string tag = "sem:" + encoder.Fingerprint();
-  EmbeddingCache cache =
-      EmbeddingCache::LoadIfMatching(path, encoder.options().embedding_dim, tag);
+  EmbeddingCache cache = EmbeddingCache::LoadIfMatching(path, encoder.options().embedding_dim, tag);
   std::vector<CadModel> missing;
   for (const CadModel& model : models) {
     if (!cache.Contains(model.Key())) missing.push_back(model);

@@ -118,9 +118,23 @@ size_t BatchesPerEpoch(const CapcmTrainOptions& options, const MixedBatches& loa
   return num_batches;
 }
 
-// One epoch (1-based `epoch`: the loaders' seeds depend on it); returns the mean loss.
+// Rows [begin, end) of `batch` (this rank's part of a global batch).
+void KeepRows(size_t begin, size_t end, Batch* batch) {
+  const auto keep = [&](std::vector<float>* values, size_t row) {
+    values->assign(values->begin() + begin * row, values->begin() + end * row);
+  };
+  keep(&batch->inputs, static_cast<size_t>(batch->input_points) * 4);
+  keep(&batch->targets, static_cast<size_t>(batch->target_points) * 3);
+  keep(&batch->centers, 3);
+  batch->indices.assign(batch->indices.begin() + begin, batch->indices.begin() + end);
+  batch->size = static_cast<int>(end - begin);
+}
+
+// One epoch (1-based `epoch`: the loaders' seeds depend on it); returns the mean loss over the
+// batches (of all ranks). Every rank reads each global batch and keeps its part of the rows.
 double TrainEpoch(const CapcmTrainOptions& options, int epoch, CapcmNet net,
-                  torch::optim::AdamW* optimizer, MixedBatches* loader, Progress* progress) {
+                  torch::optim::AdamW* optimizer, MixedBatches* loader, DataParallel& parallel,
+                  Progress* progress) {
   net->train();
   const size_t num_batches = BatchesPerEpoch(options, *loader);
   loader->StartEpoch(epoch);
@@ -128,16 +142,26 @@ double TrainEpoch(const CapcmTrainOptions& options, int epoch, CapcmNet net,
   double loss_sum = 0.0;
   size_t done = 0;
   while (done < num_batches && loader->Next(&batch)) {
-    const torch::Tensor inputs = ToTensor(batch.inputs, batch.size, batch.input_points, 4);
-    const torch::Tensor targets = ToTensor(batch.targets, batch.size, batch.target_points, 3);
+    const size_t global_size = static_cast<size_t>(batch.size);
+    const BatchShard shard =
+        ShardBatches(global_size, global_size, parallel.rank(), parallel.world_size()).front();
+    if (parallel.enabled()) KeepRows(shard.local_begin, shard.local_end, &batch);
     optimizer->zero_grad();
-    const torch::Tensor loss = CompletionLoss(net->forward(inputs), targets);
-    loss.backward();
+    double value = 0.0;
+    if (batch.size > 0) {
+      const torch::Tensor inputs = ToTensor(batch.inputs, batch.size, batch.input_points, 4);
+      const torch::Tensor targets = ToTensor(batch.targets, batch.size, batch.target_points, 3);
+      const torch::Tensor loss = CompletionLoss(net->forward(inputs), targets);
+      loss.backward();
+      value = loss.item<double>();
+      CAOA_CHECK(std::isfinite(value))
+          << "CAPCM training diverged: loss " << value << " in epoch " << epoch;
+    }
+    parallel.AverageGradients(*net, shard.local_size(), global_size);
     optimizer->step();
-    const double value = loss.item<double>();
-    CAOA_CHECK(std::isfinite(value))
-        << "CAPCM training diverged: loss " << value << " in epoch " << epoch;
-    loss_sum += value;
+    // The batch's loss: the mean of the parts' means, weighted by their rows.
+    loss_sum +=
+        parallel.enabled() ? parallel.Sum({value * shard.local_size() / global_size})[0] : value;
     ++done;
     progress->Advance(1, StrCat("loss ", value));
   }
@@ -187,6 +211,7 @@ TrainLoopOptions LoopOptions(const CapcmTrainOptions& o) {
   loop.num_threads = o.threads;
   loop.log_interval_s = o.log_interval_s;
   loop.on_epoch_end = o.on_epoch_end;
+  loop.distributed = o.distributed;
   return loop;
 }
 
@@ -308,8 +333,8 @@ CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
   }
   TrainingHooks hooks;
   hooks.steps_per_epoch = BatchesPerEpoch(options, train_loader);
-  hooks.train_epoch = [&](int epoch, Progress* progress) {
-    return TrainEpoch(options, epoch + 1, net, &optimizer, &train_loader, progress);
+  hooks.train_epoch = [&](int epoch, DataParallel& parallel, Progress* progress) {
+    return TrainEpoch(options, epoch + 1, net, &optimizer, &train_loader, parallel, progress);
   };
   hooks.validate = [&](EpochRecord* record) {
     const ValidationMetrics metrics = Validate(options, net, val_loader.get());

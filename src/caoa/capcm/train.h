@@ -54,14 +54,15 @@ struct CapcmTrainOptions {
   // initialisation: fine-tuning, e.g. on S2C-Completion after a run on SN-Indoor + S2C-C. The
   // network options must equal `network`. Ignored when a checkpoint is resumed.
   std::string init_weights;
-  int threads = 0;                // LibTorch intra-op threads (0 = all cores).
-  int max_batches_per_epoch = 0;  // 0 = the whole split (smaller for smoke runs).
-  int max_val_samples = 0;        // 0 = the whole validation split.
-  double log_interval_s = 10.0;   // Progress lines when not on a terminal.
+  int threads = 0;                 // LibTorch intra-op threads (0 = all cores).
+  DistributedOptions distributed;  // Data-parallel ranks (nn/distributed.h); 1 = one process.
+  int max_batches_per_epoch = 0;   // 0 = the whole split (smaller for smoke runs).
+  int max_val_samples = 0;         // 0 = the whole validation split.
+  double log_interval_s = 10.0;    // Progress lines when not on a terminal.
   // After every epoch's files, with every record so far (metrics val_cd_l1_x1000 and
   // val_cd_l2_x1000; NaN without validation).
   EpochCallback on_epoch_end;
-  void Check() const;             // Throws InputError.
+  void Check() const;  // Throws InputError.
 };
 
 struct CapcmEpochRecord {

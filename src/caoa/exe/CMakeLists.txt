@@ -26,3 +26,9 @@ if(CAOA_BUILD_TESTS)
   target_compile_definitions(caoa_data_cli_test PRIVATE CAOA_BINARY="$<TARGET_FILE:caoa>")
   add_dependencies(caoa_data_cli_test caoa)
 endif()
+# The fan-out recipe of docs/distributed.md: two local shards of `caoa align`, merged, evaluated.
+if(CAOA_BUILD_TESTS)
+  add_test(NAME caoa_fanout_align_test
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/test_fanout_align.sh $<TARGET_FILE:caoa>)
+  set_tests_properties(caoa_fanout_align_test PROPERTIES TIMEOUT 600)
+endif()

@@ -30,6 +30,14 @@ void AddLoopOptions(CLI::App* app, TrainLoopOptions* loop) {
   app->add_flag_callback(
       "--no-resume", [loop] { loop->resume = false; },
       "start over even when a checkpoint exists (default: continue from it)");
+  AddDistributedOptions(app, &loop->distributed);
+}
+
+// What a rank other than 0 prints: rank 0 evaluates and writes the files.
+int ReportOtherRank(const TrainLoopOptions& loop) {
+  std::printf("rank %d of %d: trained (rank 0 writes the files)\n", loop.distributed.rank,
+              loop.distributed.world_size);
+  return 0;
 }
 
 void AddDataOptions(CLI::App* app, AlignDataOptions* data, bool needs_dataset) {
@@ -59,6 +67,7 @@ int RunTrainSem(int argc, char** argv) {
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   if (four_class) options.train.model.task = SemTask::kFourClass;
   const SemTrainJobResult result = RunSemTrainJob(options);
+  if (!options.train.loop.distributed.is_main()) return ReportOtherRank(options.train.loop);
   if (result.validation.count == 0) {
     std::printf("SEM: no test samples (no library model in the test split): not evaluated\n");
   } else {
@@ -81,6 +90,7 @@ int RunTrainOcam(int argc, char** argv) {
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.train.loss.use_chamfer = !no_chamfer;
   const OcamTrainJobResult result = RunOcamTrainJob(options);
+  if (!options.train.loop.distributed.is_main()) return ReportOtherRank(options.train.loop);
   // ToString says "no test samples: not evaluated" when the split is empty.
   std::printf("OCAM on the test split: %s\n", result.validation.ToString().c_str());
   return 0;
@@ -94,6 +104,7 @@ int RunTrainRetrieval(int argc, char** argv) {
   AddLoopOptions(&app, &options.train.loop);
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   const RetrievalTrainJobResult result = RunRetrievalTrainJob(options);
+  if (!options.train.loop.distributed.is_main()) return ReportOtherRank(options.train.loop);
   if (result.pools.empty()) {
     std::printf("retrieval: no test samples: not evaluated\n");
     return 0;
@@ -109,9 +120,10 @@ int RunTrainRetrieval(int argc, char** argv) {
 
 int RunEvalPose(int argc, char** argv) {
   PoseEvalJobOptions options;
-  CLI::App app("Pose errors of a trained OCAM on a dataset's test split (exit 2 when the split "
-               "has no sample whose CAD model is in the library)",
-               "caoa eval-pose");
+  CLI::App app(
+      "Pose errors of a trained OCAM on a dataset's test split (exit 2 when the split "
+      "has no sample whose CAD model is in the library)",
+      "caoa eval-pose");
   AddDataOptions(&app, &options.data, true);
   app.add_option("--model", options.checkpoint, "OCAM checkpoint")->required();
   app.add_option("--sem", options.data.sem_checkpoint, "SEM checkpoint (when OCAM uses SEM)");
@@ -123,8 +135,10 @@ int RunEvalPose(int argc, char** argv) {
 
 int RunExportWeights(int argc, char** argv) {
   std::string checkpoint, out;
-  CLI::App app("Write the weights of a SEM / OCAM / retrieval training checkpoint (without the "
-               "optimizer state) for a models folder", "caoa export-weights");
+  CLI::App app(
+      "Write the weights of a SEM / OCAM / retrieval training checkpoint (without the "
+      "optimizer state) for a models folder",
+      "caoa export-weights");
   app.add_option("--checkpoint", checkpoint, "<name>.ckpt written by caoa train")->required();
   app.add_option("--out", out, "weights file to write (its folder is created)")->required();
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;

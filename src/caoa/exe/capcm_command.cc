@@ -52,6 +52,7 @@ int RunTrainCapcm(int argc, char** argv) {
   app.add_option("--threads", options.threads,
                  "LibTorch threads (0 = all cores; results differ in the last digits between "
                  "thread counts, docs/reliability.md)");
+  AddDistributedOptions(&app, &options.distributed);
   app.add_option("--max-batches", options.max_batches_per_epoch, "batches per epoch (0 = all)");
   app.add_option("--max-val-samples", options.max_val_samples, "validation samples (0 = all)");
   app.add_option("--decoder", decoder, "seed-upsample or pcn")
@@ -65,6 +66,11 @@ int RunTrainCapcm(int argc, char** argv) {
   options.schedule = schedule == "cosine" ? LrSchedule::kCosine : LrSchedule::kStep;
   options.on_epoch_end = CapcmCurveWriter(options.out_dir);
   const CapcmTrainResult result = TrainCapcm(options);
+  if (!options.distributed.is_main()) {
+    std::printf("rank %d of %d: trained (rank 0 writes the files)\n", options.distributed.rank,
+                options.distributed.world_size);
+    return 0;
+  }
   const CapcmEpochRecord& last = result.history.back();
   char validation[160];
   if (!std::isnan(last.val_cd_l1_x1000)) {
@@ -73,8 +79,8 @@ int RunTrainCapcm(int argc, char** argv) {
   } else if (options.val_split.empty()) {
     std::snprintf(validation, sizeof(validation), "validation skipped (--val-split '')");
   } else {
-    std::snprintf(validation, sizeof(validation), "val: no test samples in split '%s': not evaluated",
-                  options.val_split.c_str());
+    std::snprintf(validation, sizeof(validation),
+                  "val: no test samples in split '%s': not evaluated", options.val_split.c_str());
   }
   std::printf("trained epochs %d-%d: train loss %.5f, %s, peak RSS %lld MB\nweights: %s\n",
               result.first_epoch_run, last.epoch, last.train_loss, validation,

@@ -8,6 +8,7 @@
 #include "caoa/exe/align_train_command.h"
 #include "caoa/exe/capcm_command.h"
 #include "caoa/exe/segment_command.h"
+#include "caoa/nn/distributed.h"
 #include "caoa/nn/runtime.h"
 #include "caoa/util/check.h"
 #include "caoa/util/logging.h"
@@ -23,6 +24,23 @@ int ParseCommandOptions(CLI::App* app, int argc, char** argv) {
     return app->exit(error) == 0 ? 0 : 2;
   }
   return -1;
+}
+
+void AddDistributedOptions(CLI::App* app, DistributedOptions* options) {
+  ApplyLauncherEnvironment(options);
+  app->add_option("--rank", options->rank, "this process's rank (0 writes every file; env RANK)");
+  app->add_option("--world-size", options->world_size,
+                  "data-parallel processes; 1 = one process, as without these flags (env "
+                  "WORLD_SIZE)");
+  app->add_option("--master-addr", options->master_addr,
+                  "host of rank 0's TCPStore (env MASTER_ADDR)");
+  app->add_option("--master-port", options->master_port,
+                  "port of rank 0's TCPStore (env MASTER_PORT)");
+  app->add_option("--init-file", options->init_file,
+                  "rendezvous through this new file (c10d FileStore on a shared folder) instead "
+                  "of the TCPStore");
+  app->add_option("--dist-timeout", options->timeout_s,
+                  "seconds a rank waits for the others before it fails");
 }
 
 void ShowDefaults(CLI::App* app) {

@@ -15,6 +15,8 @@ class App;
 
 namespace caoa {
 
+struct DistributedOptions;
+
 // Parses a subcommand's options: -1 when parsed (go on), otherwise the exit code to return
 // (0 after --help, 2 for a usage error; CLI11 has printed the message). Every option's default
 // is shown in --help (ShowDefaults).
@@ -23,6 +25,10 @@ int ParseCommandOptions(CLI::App* app, int argc, char** argv);
 // capture_default_str), as ParseCommandOptions does before parsing. Flags, and options whose
 // default is empty (an empty path or list), show none.
 void ShowDefaults(CLI::App* app);
+// The data-parallel options of a trainer (nn/distributed.h): the launcher's environment (RANK,
+// WORLD_SIZE, MASTER_ADDR, MASTER_PORT, as torchrun sets them) is read now and the flags
+// --rank, --world-size, --master-addr, --master-port, --init-file, --dist-timeout override it.
+void AddDistributedOptions(CLI::App* app, DistributedOptions* options);
 
 struct Command {
   std::string name;

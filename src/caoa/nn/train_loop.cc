@@ -48,7 +48,7 @@ int Resume(const TrainingRun& run, torch::nn::Module& module, torch::optim::Opti
 
 EpochRecord RunEpoch(const TrainLoopOptions& options, const TrainingRun& run, int epoch,
                      torch::nn::Module& module, torch::optim::Optimizer& optimizer,
-                     const TrainingHooks& hooks) {
+                     const TrainingHooks& hooks, DataParallel& parallel, double* train_seconds) {
   const auto start = std::chrono::steady_clock::now();
   EpochRecord record;
   record.epoch = epoch + 1;
@@ -58,11 +58,12 @@ EpochRecord RunEpoch(const TrainLoopOptions& options, const TrainingRun& run, in
   {
     Progress progress(StrCat(run.name, " epoch ", epoch + 1, "/", options.epochs),
                       hooks.steps_per_epoch, options.log_interval_s);
-    record.train_loss = hooks.train_epoch(epoch, &progress);
+    record.train_loss = hooks.train_epoch(epoch, parallel, &progress);
     progress.Finish(StrCat("loss ", record.train_loss, " lr ", record.learning_rate));
   }
+  *train_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   record.validation_loss = std::numeric_limits<double>::quiet_NaN();
-  if (hooks.validate) {
+  if (hooks.validate && parallel.is_main()) {
     module.eval();
     torch::NoGradGuard no_grad;
     hooks.validate(&record);
@@ -70,6 +71,13 @@ EpochRecord RunEpoch(const TrainLoopOptions& options, const TrainingRun& run, in
   }
   record.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return record;
+}
+
+// Rank 0's finished epochs to every rank.
+int BroadcastEpoch(DataParallel& parallel, int epoch) {
+  std::string bytes = std::to_string(epoch);
+  parallel.BroadcastBytes(&bytes);
+  return std::stoi(bytes);
 }
 
 }  // namespace
@@ -93,35 +101,68 @@ TrainLoopResult RunTrainingLoop(const TrainLoopOptions& options, const TrainingR
                                 const TrainingHooks& hooks) {
   options.Check();
   ConfigureTorchThreads(options.num_threads);
+  DataParallel parallel(options.distributed);
+  const bool main = parallel.is_main();
+  // Rank 0's progress stands for all.
+  if (!main) Progress::SetEnabled(false);
   // The commands probe the folder before they read any data; probing again here covers the callers
   // that do not (an unwritable folder fails now rather than at the first checkpoint).
-  if (!options.output_dir.empty()) EnsureWritableFolder(options.output_dir);
-  TrainingLog log(run.log_path, run.log_format);
-  const bool has_checkpoint = !run.checkpoint_path.empty() && FileExists(run.checkpoint_path);
+  if (main && !options.output_dir.empty()) EnsureWritableFolder(options.output_dir);
+  TrainingLog log(main ? run.log_path : std::string(), run.log_format);
+  const std::string checkpoint = main ? run.checkpoint_path : std::string();
+  const bool has_checkpoint = !checkpoint.empty() && FileExists(checkpoint);
   int first_epoch = 0;
   if (has_checkpoint && options.resume) {
     first_epoch = Resume(run, module, optimizer, &log);
     if (hooks.resumed) hooks.resumed(first_epoch);
   } else if (has_checkpoint) {
-    RemoveOldCheckpoint(run.checkpoint_path);
+    RemoveOldCheckpoint(checkpoint);
+  }
+  if (parallel.enabled()) {
+    first_epoch = BroadcastEpoch(parallel, first_epoch);
+    if (first_epoch > 0) {
+      parallel.BroadcastTrainingState(module, optimizer);
+    } else {
+      parallel.BroadcastModule(module);
+    }
   }
   CheckpointHeader header = run.header;
+  TrainLoopResult result;
   for (int epoch = first_epoch; epoch < options.epochs; ++epoch) {
-    const EpochRecord record = RunEpoch(options, run, epoch, module, optimizer, hooks);
+    const EpochRecord record =
+        RunEpoch(options, run, epoch, module, optimizer, hooks, parallel, &result.train_seconds);
+    result.steps += static_cast<int64_t>(hooks.steps_per_epoch);
+    if (!main) continue;
     if (hooks.after_epoch) hooks.after_epoch(record);
     std::vector<EpochRecord> records = log.records();
     records.push_back(record);
-    if (!run.checkpoint_path.empty()) {
+    if (!checkpoint.empty()) {
       header.epoch = epoch + 1;
       header.history = HistoryOfRecords(records);
-      SaveCheckpoint(run.checkpoint_path, header, module, &optimizer);
+      SaveCheckpoint(checkpoint, header, module, &optimizer);
     }
     // The log after the checkpoint: it is never ahead of what a resume continues from.
     log.Append(record);
     if (options.on_epoch_end) options.on_epoch_end(log.records());
   }
   module.eval();
-  return {log.records(), first_epoch + 1};
+  result.history = log.records();
+  result.first_epoch_run = first_epoch + 1;
+  result.communication = parallel.stats();
+  if (main && result.steps > 0) {
+    // The figures of docs/distributed.md.
+    const CommunicationStats& c = result.communication;
+    LOG(INFO) << run.display_name << " training, " << parallel.world_size()
+              << " process(es): " << result.steps << " steps in " << result.train_seconds << " s ("
+              << result.steps / result.train_seconds << " steps/s); gradient all-reduce "
+              << c.seconds << " s (" << 100.0 * c.seconds / result.train_seconds
+              << "% of the training time), "
+              << (c.gradient_reductions > 0 ? c.bytes_reduced / c.gradient_reductions : 0)
+              << " bytes per step in "
+              << (c.gradient_reductions > 0 ? c.buckets / c.gradient_reductions : 0)
+              << " bucket(s)";
+  }
+  return result;
 }
 
 CheckpointHistory HistoryOfRecords(const std::vector<EpochRecord>& records) {

@@ -1,7 +1,10 @@
 // The one training loop of every network (torch-free header; the module and optimizer are only
 // referred to): learning rate per epoch from the options' schedule, Progress with count / rate /
 // ETA, validation, an atomic checkpoint (nn/checkpoint.h, with the epoch records) after every
-// epoch, then the CSV log, and --resume from the checkpoint.
+// epoch, then the CSV log, and --resume from the checkpoint. Data-parallel over
+// options.distributed ranks (nn/distributed.h): rank 0 resumes and broadcasts the weights and
+// optimizer state (so a run resumes with any world size), validates and writes every file; the
+// other ranks only train.
 #pragma once
 
 #include <cstddef>
@@ -17,15 +20,17 @@ namespace caoa {
 
 // What the loop asks of a network.
 struct TrainingHooks {
-  // Runs one epoch (0-based) of optimisation steps and returns the mean training loss; advances
-  // the progress bar once per step.
-  std::function<double(int epoch, Progress* progress)> train_epoch;
+  // Runs one epoch (0-based) of optimisation steps and returns the mean training loss over all
+  // ranks; advances the progress bar once per step. Each step takes this rank's part of a
+  // global batch (parallel.Batches) and calls parallel.AverageGradients before the optimizer's
+  // step (both leave a single process as it was).
+  std::function<double(int epoch, DataParallel& parallel, Progress* progress)> train_epoch;
   // Validation loss and metrics, in evaluation mode without gradients (may be empty: the loss
-  // is then NaN).
+  // is then NaN). Rank 0 only.
   std::function<void(EpochRecord* record)> validate;
-  // After an epoch's record, before its checkpoint (e.g. CAPCM's weights.pt).
+  // After an epoch's record, before its checkpoint (e.g. CAPCM's weights.pt). Rank 0 only.
   std::function<void(const EpochRecord& record)> after_epoch;
-  // After a checkpoint was resumed, with its epoch.
+  // After a checkpoint was resumed, with its epoch. Rank 0 only.
   std::function<void(int last_epoch)> resumed;
   size_t steps_per_epoch = 0;
 };
@@ -50,6 +55,9 @@ TrainingRun NamedTrainingRun(const std::string& dir, const std::string& name,
 struct TrainLoopResult {
   std::vector<EpochRecord> history;  // Every epoch so far, resumed ones included.
   int first_epoch_run = 1;           // 1-based; > 1 after a resume.
+  CommunicationStats communication;  // Of the gradient all-reduces (zero with one process).
+  double train_seconds = 0.0;        // In train_epoch, all epochs of this run.
+  int64_t steps = 0;                 // steps_per_epoch x the epochs run.
 };
 
 TrainLoopResult RunTrainingLoop(const TrainLoopOptions& options, const TrainingRun& run,

@@ -27,7 +27,7 @@ struct Fit {
     torch::optim::AdamW optimizer(net->parameters(), torch::optim::AdamWOptions(1.0));
     TrainingHooks hooks;
     hooks.steps_per_epoch = 4;
-    hooks.train_epoch = [&](int epoch, Progress* progress) {
+    hooks.train_epoch = [&](int epoch, DataParallel&, Progress* progress) {
       if (epoch == interrupt_at_epoch) throw std::runtime_error("interrupted");
       double sum = 0;
       for (int step = 0; step < 4; ++step) {

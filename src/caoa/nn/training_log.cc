@@ -21,6 +21,10 @@ void TrainLoopOptions::Check() const {
   CAOA_CHECK_INPUT(lr_step_epochs >= 1 && lr_gamma > 0 && lr_gamma <= 1, "--lr-step",
                    "need lr_step_epochs >= 1 and 0 < lr_gamma <= 1");
   CAOA_CHECK_INPUT(num_threads >= 0, "--threads", "must be >= 0");
+  distributed.Check();
+  CAOA_CHECK_INPUT(batch_size >= distributed.world_size, "--batch-size",
+                   "the global batch (" << batch_size << ") must have a sample for each of the "
+                                        << distributed.world_size << " ranks");
 }
 
 double CosineLearningRate(double initial, double minimum, int epoch, int total_epochs) {

@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "caoa/nn/distributed.h"
+
 namespace caoa {
 
 struct EpochRecord {
@@ -45,6 +47,9 @@ struct TrainLoopOptions {
   uint64_t seed = 1;    // Weights, batch order and augmentation.
   int num_threads = 0;  // LibTorch intra-op threads (0 = all cores).
   double log_interval_s = 10.0;
+  // Data-parallel ranks (nn/distributed.h): batch_size is the global batch, cut among them; rank
+  // 0 alone validates and writes the checkpoint, the log and (on_epoch_end) the curves.
+  DistributedOptions distributed;
   // Called after every epoch once its files are written, with every record so far (e.g. to
   // draw the learning curve).
   EpochCallback on_epoch_end;

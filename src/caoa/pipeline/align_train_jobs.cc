@@ -112,19 +112,21 @@ std::vector<OcamExample> MakeOcamExamples(const std::vector<CompletionSample>& s
 }
 
 // The SEM vectors of every library model from the encoder at `checkpoint`, cached in
-// sem_embeddings.bin next to it.
+// sem_embeddings.bin next to it (read, and written, only when `write`: rank 0 of a data-parallel
+// training; the other ranks compute the vectors themselves).
 std::unique_ptr<EmbeddingCache> LoadSemVectors(const SymmetryEncoder& encoder,
                                                const std::string& checkpoint,
-                                               const std::vector<CadModel>& library) {
+                                               const std::vector<CadModel>& library,
+                                               bool write = true) {
   return std::make_unique<EmbeddingCache>(BuildSemEmbeddingCache(
-      encoder, library, JoinPaths(Dirname(checkpoint), "sem_embeddings.bin")));
+      encoder, library, write ? JoinPaths(Dirname(checkpoint), "sem_embeddings.bin") : ""));
 }
 
 // The checks and the output folder every training starts with, and its PNG curve writer.
 void PrepareTraining(const AlignDataOptions& data, const std::string& name,
                      TrainLoopOptions* loop) {
   data.Check();
-  EnsureWritableFolder(loop->output_dir);
+  if (loop->distributed.is_main()) EnsureWritableFolder(loop->output_dir);
   loop->on_epoch_end = LossCurveWriter(loop->output_dir, name);
 }
 
@@ -154,6 +156,7 @@ SemTrainJobResult RunSemTrainJob(SemTrainJobOptions options) {
       TrainSem(MakeSemExamples(train_models, options.data.cad_points, 1),
                MakeSemExamples(test_models, options.data.cad_points, 1), options.train);
   SemTrainJobResult result;
+  if (!options.train.loop.distributed.is_main()) return result;  // Rank 0 writes the files.
   result.validation = trained.validation;
   result.embedding_cache = JoinPaths(options.train.loop.output_dir, "sem_embeddings.bin");
   BuildSemEmbeddingCache(trained.encoder, library, result.embedding_cache);
@@ -168,7 +171,8 @@ OcamTrainJobResult RunOcamTrainJob(OcamTrainJobOptions options) {
   std::unique_ptr<EmbeddingCache> sem;
   if (!data.sem_checkpoint.empty()) {
     const SymmetryEncoder encoder = SymmetryEncoder::Load(data.sem_checkpoint);
-    sem = LoadSemVectors(encoder, data.sem_checkpoint, library);
+    sem = LoadSemVectors(encoder, data.sem_checkpoint, library,
+                         options.train.loop.distributed.is_main());
     options.train.model.sem_dim = encoder.options().embedding_dim;
   }
   options.train.model.use_sem = sem != nullptr;
@@ -195,6 +199,7 @@ RetrievalTrainJobResult RunRetrievalTrainJob(RetrievalTrainJobOptions options) {
   const std::vector<RetrievalExample> test = to_examples(split.test);
   const RetrievalTrainResult trained =
       TrainRetrieval(to_examples(split.train), test, items, options.train);
+  if (!options.train.loop.distributed.is_main()) return {};  // Rank 0 writes the files.
   const RetrievalIndex index = BuildRetrievalIndex(
       trained.net, items, JoinPaths(options.train.loop.output_dir, "retrieval_embeddings.bin"));
   RetrievalTrainJobResult result;
