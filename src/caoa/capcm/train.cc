@@ -284,7 +284,8 @@ double CapcmLearningRate(const CapcmTrainOptions& options, int epoch) {
 CapcmTrainResult TrainCapcm(const CapcmTrainOptions& options) {
   options.Check();
   ConfigureTorchThreads(options.threads);
-  EnsureWritableFolder(options.out_dir);  // Before any work: an unwritable --out fails at once.
+  // Before any work: an unwritable --out fails at once (rank 0 alone writes there).
+  if (options.distributed.is_main()) EnsureWritableFolder(options.out_dir);
   std::vector<DatasetReader> readers;
   for (const std::string& name : DatasetNames(options.dataset_name)) {
     readers.push_back(DatasetReader::Open(options.dataset_dir, name));
