@@ -275,6 +275,7 @@ void CapcmTrainOptions::Check() const {
                    "need lr_step_epochs >= 1 and 0 < lr_gamma <= 1");
   CAOA_CHECK_INPUT(max_batches_per_epoch >= 0 && max_val_samples >= 0, "--max-batches",
                    "must be >= 0");
+  distributed.Check();
 }
 
 double CapcmLearningRate(const CapcmTrainOptions& options, int epoch) {

@@ -126,6 +126,7 @@ std::unique_ptr<EmbeddingCache> LoadSemVectors(const SymmetryEncoder& encoder,
 void PrepareTraining(const AlignDataOptions& data, const std::string& name,
                      TrainLoopOptions* loop) {
   data.Check();
+  loop->Check();  // Before any data is read (--rank, --world-size among them).
   if (loop->distributed.is_main()) EnsureWritableFolder(loop->output_dir);
   loop->on_epoch_end = LossCurveWriter(loop->output_dir, name);
 }
