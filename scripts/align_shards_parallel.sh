@@ -6,6 +6,7 @@
 # Usage: scripts/align_shards_parallel.sh [--caoa BIN] [--jobs J] N OUT -- <caoa align options
 #        other than --out and --shard>
 # Each worker's log is OUT/shards/<i>.log. Rerunning continues: the shards get --resume.
+# CAOA_FANOUT_TOOL=xargs uses xargs -P even where GNU parallel is installed.
 set -euo pipefail
 caoa=${CAOA:-caoa}
 jobs=0
@@ -32,7 +33,7 @@ run_shard() {  # i caoa n out args...
     > "$dir/shards/$i.log" 2>&1 || { echo "shard $i/$count failed: $dir/shards/$i.log" >&2; return 1; }
 }
 export -f run_shard
-if command -v parallel > /dev/null; then
+if [ "${CAOA_FANOUT_TOOL:-}" != xargs ] && command -v parallel > /dev/null; then
   # The GNU parallel line of docs/distributed.md.
   parallel --will-cite --halt now,fail=1 -j "$jobs" run_shard {} "$caoa" "$n" "$out" "$@" \
     ::: $(seq 0 $((n - 1)))

@@ -8,7 +8,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libcli11-dev nlohmann-json3-dev libgoogle-glog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libtorch-dev libgloo-dev libopenblas0-pthread libopenblas-pthread-dev
+  libtorch-dev libgloo-dev libopenblas0-pthread libopenblas-pthread-dev parallel
   libopen3d-dev libpcl-dev libnanoflann-dev libpng-dev nettle-dev
 )
 
