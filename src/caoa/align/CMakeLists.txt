@@ -12,4 +12,5 @@ caoa_add_library(caoa_align
     ocam_net.cc
     retrieval_net.cc
   DEPS caoa_nn caoa_dataset caoa_eval)
-caoa_add_test(caoa_align_test SOURCES align_test.cc align_light_test.cc DEPS caoa_align caoa_sim)
+caoa_add_test(caoa_align_test SOURCES align_test.cc align_light_test.cc pool_weights_test.cc
+              DEPS caoa_align caoa_sim)

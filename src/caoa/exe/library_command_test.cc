@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "caoa/dataset/storage.h"
 #include "caoa/exe/commands.h"
 #include "caoa/io/cad_library.h"
 #include "caoa/io/scan2cad.h"
@@ -126,6 +127,24 @@ TEST_F(LibraryCommand, LabelWritesTheIndexOnce) {
                                   dir_.File("sem"));
   ASSERT_EQ(sem.exit_code, 0) << sem.output;
   EXPECT_TRUE(Contains(sem.output, "SEM on 2 held-out models")) << sem.output;
+}
+
+// An SN-Indoor dataset of the labelled tree: train models give train samples, the val models and
+// the unlabelled one test samples.
+TEST_F(LibraryCommand, SyntheticDatasetSplitsByTheLabels) {
+  const CliRun run = RunInProcess("dataset sn-indoor --cad " + dir_.File("library") + labels_ +
+                                  " --views 1 --out " + dir_.File("datasets"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(Contains(run.output, "CAD labels: 4 of 5 library models labelled")) << run.output;
+  const DatasetReader reader = DatasetReader::Open(dir_.File("datasets"), "snindoor");
+  ASSERT_GT(reader.size(), 0u);
+  for (size_t i = 0; i < reader.size(); ++i) {
+    const SampleEntry& entry = reader.entry(i);
+    const bool train = entry.id_cad == "t0" || entry.id_cad == "t1";
+    EXPECT_EQ(entry.split, train ? "train" : "test") << entry.id_cad;
+  }
+  EXPECT_FALSE(reader.IndicesOfSplit("train").empty());
+  EXPECT_FALSE(reader.IndicesOfSplit("test").empty());
 }
 
 }  // namespace
