@@ -36,7 +36,8 @@ CadModel FindModel(const std::string& category, Symmetry symmetry) {
 }
 
 Pose9 ExamplePose() {
-  return Pose9(Eigen::Vector3d(1.5, 0.4, -2.0), RotationAboutY(0.7), Eigen::Vector3d(0.8, 0.8, 0.8));
+  return Pose9(Eigen::Vector3d(1.5, 0.4, -2.0), RotationAboutY(0.7),
+               Eigen::Vector3d(0.8, 0.8, 0.8));
 }
 
 // An object made by posing the model and sub-sampling it (with its own sample, so that object
@@ -99,6 +100,20 @@ TEST_F(AlignTest, ObjectFrameRoundTripsPoses) {
   EXPECT_NEAR(Aabb::FromPoints(frame.ToFrame(object)).Extent().norm(), 1.0, 1e-5);
   EXPECT_THROW(ObjectFrame::FromPoints({}), Error);
   EXPECT_THROW(ObjectFrame::FromPoints({{1, 1, 1}, {1, 1, 1}}), Error);
+}
+
+TEST_F(AlignTest, CadFrameTurnsUprightIntoTheScanConvention) {
+  // The CAD up axis becomes the scan up axis; a chair's back (+Z in the CAD frame) goes to -Y.
+  const Points turned = CadFrameUprightInScanConvention(
+      {CadUpAxis(), Vector3f::UnitZ(), Vector3f::UnitX(), {0.3f, -0.2f, 0.7f}});
+  ASSERT_EQ(turned.size(), 4u);
+  EXPECT_LT((turned[0] - ScanUpAxis()).norm(), 1e-6);
+  EXPECT_LT((turned[1] + Vector3f::UnitY()).norm(), 1e-6);
+  EXPECT_LT((turned[2] - Vector3f::UnitX()).norm(), 1e-6);
+  // A rotation, not a reflection: the same as a quarter turn about +X.
+  const Points rotated =
+      RotatedAboutAxis({{0.3f, -0.2f, 0.7f}}, Vector3f::UnitX(), M_PI / 2, Vector3f::Zero());
+  EXPECT_LT((turned[3] - rotated[0]).norm(), 1e-6);
 }
 
 TEST_F(AlignTest, VoxelizationMarksOccupiedCells) {
@@ -171,7 +186,8 @@ TEST_F(AlignTest, OcamCheckpointResumesAndReloads) {
   options.loop.on_epoch_end = [&](const std::vector<EpochRecord>& h) { curve_records = h.size(); };
   std::vector<OcamExample> examples;
   for (int i = 0; i < 3; ++i) {
-    examples.push_back(MakeSyntheticExample(GenerateCadModel("table", 20 + i), ExamplePose(), i, 0));
+    examples.push_back(
+        MakeSyntheticExample(GenerateCadModel("table", 20 + i), ExamplePose(), i, 0));
   }
   TrainOcam(examples, examples, options);
   options.loop.epochs = 3;
@@ -315,7 +331,8 @@ TEST_F(AlignTest, RetrievalTrainingStepsReduceTheLoss) {
     for (const Vector3f& p : SampleMeshPoints(models[i].mesh, 800, 50 + i)) {
       if (p.y() > -0.3f) object.push_back(p);
     }
-    train.push_back({TransformedPoints(pose.Matrix(), object), models[i].Key(), models[i].category});
+    train.push_back(
+        {TransformedPoints(pose.Matrix(), object), models[i].Key(), models[i].category});
   }
   RetrievalTrainOptions options;
   options.model.num_points = 256;

@@ -74,6 +74,13 @@ Points RotatedAboutY(const Points& points, double angle_rad, const Vector3f& piv
   return out;
 }
 
+Points CadFrameUprightInScanConvention(const Points& points) {
+  Points out;
+  out.reserve(points.size());
+  for (const Vector3f& p : points) out.emplace_back(p.x(), -p.z(), p.y());
+  return out;
+}
+
 Points RotatedAboutAxis(const Points& points, const Vector3f& axis, double angle_rad,
                         const Vector3f& pivot) {
   const Eigen::Matrix3f rotation =
@@ -109,8 +116,7 @@ void PatchOptions::Check() const {
   CAOA_CHECK(num_patches >= 1 && patch_size >= 1) << num_patches << " patches of " << patch_size;
 }
 
-void GroupPatches(const Points& points, const PatchOptions& options, float* centers,
-                  float* local) {
+void GroupPatches(const Points& points, const PatchOptions& options, float* centers, float* local) {
   CAOA_CHECK_GE(points.size(), static_cast<size_t>(options.patch_size));
   std::vector<int> center_indices = FarthestPointSampleIndices(points, options.num_patches);
   // Fewer points than patches: repeat centres (only happens for tiny inputs).

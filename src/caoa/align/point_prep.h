@@ -43,6 +43,10 @@ Points NormalizeToUnitBox(const Points& points);
 // are +Y up. Heading augmentations must turn each point set about its own frame's up axis.
 inline Vector3f ScanUpAxis() { return Vector3f::UnitZ(); }
 inline Vector3f CadUpAxis() { return Vector3f::UnitY(); }
+// A CAD-frame point set turned upright into the scan convention: the quarter turn about +X that
+// takes CadUpAxis() to ScanUpAxis(), (x, y, z) -> (x, -z, y). What an object of a synthetic
+// dataset (views of one model, CAD frame) becomes before retrieval, which sees scan objects.
+Points CadFrameUprightInScanConvention(const Points& points);
 
 // Rotates points about the +Y axis through `pivot`.
 Points RotatedAboutY(const Points& points, double angle_rad, const Vector3f& pivot);
@@ -66,7 +70,6 @@ struct PatchOptions {
 };
 // Fills `centers` (num_patches x 3) and `local` (num_patches x patch_size x 3, neighbours minus
 // their centre). Requires at least patch_size points.
-void GroupPatches(const Points& points, const PatchOptions& options, float* centers,
-                  float* local);
+void GroupPatches(const Points& points, const PatchOptions& options, float* centers, float* local);
 
 }  // namespace caoa

@@ -109,9 +109,10 @@ int RunTrainRetrieval(int argc, char** argv) {
 
 int RunEvalPose(int argc, char** argv) {
   PoseEvalJobOptions options;
-  CLI::App app("Pose errors of a trained OCAM on a dataset's test split (exit 2 when the split "
-               "has no sample whose CAD model is in the library)",
-               "caoa eval-pose");
+  CLI::App app(
+      "Pose errors of a trained OCAM on a dataset's test split (exit 2 when the split "
+      "has no sample whose CAD model is in the library)",
+      "caoa eval-pose");
   AddDataOptions(&app, &options.data, true);
   app.add_option("--model", options.checkpoint, "OCAM checkpoint")->required();
   app.add_option("--sem", options.data.sem_checkpoint, "SEM checkpoint (when OCAM uses SEM)");
@@ -121,10 +122,49 @@ int RunEvalPose(int argc, char** argv) {
   return 0;
 }
 
+int RunEvalRetrieval(int argc, char** argv) {
+  RetrievalEvalJobOptions options;
+  CLI::App app(
+      "Top-1 / top-5 CAD retrieval of a dataset's held-out objects by trained weights, "
+      "among the whole library and among the models of the query's category (exit 2 "
+      "when the split has no sample whose model is in the library)",
+      "caoa eval-retrieval");
+  AddDataOptions(&app, &options.data, true);
+  app.add_option("--weights", options.weights, "retrieval weights or checkpoint")->required();
+  app.add_option("--split", options.split, "queries: held-out (val and test) | val | test | train")
+      ->check(CLI::IsMember({"held-out", "val", "test", "train"}));
+  app.add_flag("--canonical-heading", options.canonical_heading,
+               "keep each query's heading (default: a seeded random turn about its up axis)");
+  app.add_option("--seed", options.seed, "seed of the query headings");
+  app.add_option("--output-json", options.output_json, "write the results as JSON");
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  const RetrievalEvalJobResult result = RunRetrievalEvalJob(options);
+  std::printf("%d queries of %d %s models, library of %d models\n", result.pools[0].metrics.count,
+              result.query_models, options.split.c_str(), result.library_models);
+  for (const RetrievalPoolResult& pool : result.pools) {
+    const RetrievalMetrics& m = pool.metrics;
+    std::printf("%-13s pool: exact top-1 %5.1f%%  top-5 %5.1f%%   category top-1 %5.1f%%\n",
+                pool.pool.c_str(), 100 * m.top1_exact, 100 * m.top5_exact, 100 * m.top1_category);
+  }
+  std::printf("same category, chance: top-1 %.1f%%  top-5 %.1f%%\n", 100 * result.chance_top1,
+              100 * result.chance_top5);
+  std::printf("%-14s %8s %7s %7s %7s %9s %9s\n", "category", "queries", "models", "top-1", "top-5",
+              "chance@1", "chance@5");
+  for (const RetrievalCategoryResult& row : result.categories) {
+    std::printf("%-14s %8d %7d %6.1f%% %6.1f%% %8.1f%% %8.1f%%\n", row.category.c_str(),
+                row.metrics.count, row.library_models, 100 * row.metrics.top1_exact,
+                100 * row.metrics.top5_exact, 100 * row.chance_top1, 100 * row.chance_top5);
+  }
+  if (!options.output_json.empty()) std::printf("wrote %s\n", options.output_json.c_str());
+  return 0;
+}
+
 int RunExportWeights(int argc, char** argv) {
   std::string checkpoint, out;
-  CLI::App app("Write the weights of a SEM / OCAM / retrieval training checkpoint (without the "
-               "optimizer state) for a models folder", "caoa export-weights");
+  CLI::App app(
+      "Write the weights of a SEM / OCAM / retrieval training checkpoint (without the "
+      "optimizer state) for a models folder",
+      "caoa export-weights");
   app.add_option("--checkpoint", checkpoint, "<name>.ckpt written by caoa train")->required();
   app.add_option("--out", out, "weights file to write (its folder is created)")->required();
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;

@@ -135,6 +135,8 @@ TEST(DataCliHelp, HelpTextsNameTheCommandAndShowEveryDefault) {
       {"train ocam", {"Usage: caoa train ocam", "--batch-size INT=16", "--grid INT=32"}},
       {"train retrieval", {"Usage: caoa train retrieval", "--lr FLOAT="}},
       {"eval-pose", {"Usage: caoa eval-pose", "--cad-points INT=2048"}},
+      {"eval-retrieval",
+       {"Usage: caoa eval-retrieval", "--split TEXT:{held-out,val,test,train}=held-out"}},
       {"dataset s2c", {"Usage: caoa dataset s2c", "--target-points INT=16384", "--seed UINT=2024"}},
       {"dataset sn-indoor", {"Usage: caoa dataset sn-indoor", "--difficulty TEXT:{easy,medium,hard}=medium"}},
       {"dataset view", {"Usage: caoa dataset view", "--count INT=6", "--name TEXT=s2c"}},
@@ -211,6 +213,10 @@ TEST_F(DataCli, SplitsWithoutTestSamplesAreNotEvaluated) {
   EXPECT_TRUE(Contains(retrieval.output, "retrieval: no test samples: not evaluated"))
       << retrieval.output;
   EXPECT_FALSE(Contains(retrieval.output, "0.0%")) << retrieval.output;
+  const RunResult retrieval_eval = RunCaoa("eval-retrieval " + data + " --use-partial --weights " +
+                                           dir_.File("retrieval/retrieval.ckpt"));
+  EXPECT_EQ(retrieval_eval.exit_code, 2) << retrieval_eval.output;
+  EXPECT_TRUE(Contains(retrieval_eval.output, "no held-out samples")) << retrieval_eval.output;
   const RunResult ocam = RunCaoa("train ocam " + data + " --out " + dir_.File("ocam") +
                                  " --epochs 1 --batch-size 4 --grid 16 --threads 1");
   ASSERT_EQ(ocam.exit_code, 0) << ocam.output;

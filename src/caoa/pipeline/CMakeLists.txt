@@ -18,7 +18,7 @@ caoa_add_test(caoa_pipeline_test SOURCES pipeline_test.cc DEPS caoa_pipeline cao
               caoa_tiny_world caoa_sim TIMEOUT 600)
 # SEM / OCAM / retrieval training and pose evaluation jobs, and the export of their checkpoints.
 caoa_add_test(caoa_align_train_jobs_test SOURCES align_train_jobs_test.cc DEPS caoa_pipeline
-              caoa_tiny_world TIMEOUT 600)
+              caoa_tiny_world caoa_sim TIMEOUT 600)
 caoa_add_test(caoa_model_assignment_test SOURCES model_assignment_test.cc DEPS caoa_pipeline)
 # The pictures of completions and of dataset samples (capcm/ and dataset/ do not draw).
 caoa_add_test(caoa_pictures_test SOURCES pictures_test.cc DEPS caoa_pipeline)

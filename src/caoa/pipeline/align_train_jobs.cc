@@ -1,8 +1,10 @@
 #include "caoa/pipeline/align_train_jobs.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <memory>
+#include <set>
 #include <utility>
 
 #include "caoa/align/embedding_cache.h"
@@ -11,6 +13,7 @@
 #include "caoa/dataset/storage.h"
 #include "caoa/geometry/pose.h"
 #include "caoa/io/cad_library.h"
+#include "caoa/io/json.h"
 #include "caoa/pipeline/learning_curves.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -54,46 +57,75 @@ void ReplaceTargetsByCompletions(const CapcmModel& capcm, std::vector<Completion
   progress.Finish();
 }
 
-// Dataset samples of a split, with their models in the library.
+// Dataset samples by split, with their models in the library (the file comment of the header
+// says which split a sample has).
 struct AlignData {
   std::map<std::string, const CadModel*> models;
-  std::vector<CompletionSample> train, test;
+  bool object_only = false;  // Synthetic views of single models, CAD frame.
+  std::vector<CompletionSample> train, val, test;
+  // val then test: what no training sees.
+  std::vector<CompletionSample> HeldOut() const {
+    std::vector<CompletionSample> out = val;
+    out.insert(out.end(), test.begin(), test.end());
+    return out;
+  }
 };
 
 AlignData LoadAlignData(const AlignDataOptions& options, const std::vector<CadModel>& library) {
   AlignData data;
   for (const CadModel& model : library) data.models[model.Key()] = &model;
   const DatasetReader reader = DatasetReader::Open(options.dataset_dir, options.dataset_name);
+  data.object_only = reader.shards().front().kind != DatasetKind::kS2cCompletion;
   std::vector<std::string> flat;
   for (size_t i = 0; i < reader.size(); ++i) {
     const SampleEntry& entry = reader.entry(i);
-    if (!data.models.count(entry.catid_cad + "_" + entry.id_cad)) continue;
-    auto& split = entry.split == "test" ? data.test : data.train;
-    if (options.max_samples > 0 && split.size() >= static_cast<size_t>(options.max_samples)) {
+    const auto model = data.models.find(entry.catid_cad + "_" + entry.id_cad);
+    if (model == data.models.end()) continue;
+    const std::string& split = data.object_only ? model->second->split : entry.split;
+    auto& bucket = split == "test" ? data.test : split == "val" ? data.val : data.train;
+    if (options.max_samples > 0 && bucket.size() >= static_cast<size_t>(options.max_samples)) {
       continue;
     }
     CompletionSample sample = reader.Read(i);
+    sample.split = split;
     // A flat pose (one scale component ~0, as 74 real annotations have) is no pose target; the
     // S2C builder skips such models, a dataset written by an older build may still hold them.
     if (IsFlatScale(sample.scan_from_cad.scale)) {
       flat.push_back(sample.sample_id + " (" + entry.catid_cad + "_" + entry.id_cad + ")");
       continue;
     }
-    split.push_back(std::move(sample));
+    bucket.push_back(std::move(sample));
   }
   if (!flat.empty()) {
     LOG(WARNING) << flat.size() << " samples with a flat pose (one scale component ~0) skipped: "
                  << JoinNamesForLog(flat, flat.size());
   }
-  CAOA_CHECK_INPUT(!data.train.empty() || !data.test.empty(), options.dataset_dir,
-                   "no sample whose CAD model is in the library");
-  LOG(INFO) << data.train.size() << " train and " << data.test.size() << " test samples";
+  CAOA_CHECK_INPUT(!data.train.empty() || !data.val.empty() || !data.test.empty(),
+                   options.dataset_dir, "no sample whose CAD model is in the library");
+  LOG(INFO) << data.train.size() << " train, " << data.val.size() << " val and " << data.test.size()
+            << " test samples";
   if (!options.capcm_weights.empty()) {
     const CapcmModel capcm = CapcmModel::Load(options.capcm_weights);
     ReplaceTargetsByCompletions(capcm, &data.train);
+    ReplaceTargetsByCompletions(capcm, &data.val);
     ReplaceTargetsByCompletions(capcm, &data.test);
   }
   return data;
+}
+
+// The retrieval queries of samples: the object the options name (partial points, or the
+// completion: CAPCM's or the ground truth's), in the scan convention.
+std::vector<RetrievalExample> MakeRetrievalExamples(const std::vector<CompletionSample>& samples,
+                                                    const AlignData& data,
+                                                    const AlignDataOptions& options) {
+  std::vector<RetrievalExample> out;
+  for (const CompletionSample& s : samples) {
+    const std::string key = s.catid_cad + "_" + s.id_cad;
+    const Points& object = options.use_partial ? s.object : s.target;
+    out.push_back({data.object_only ? CadFrameUprightInScanConvention(object) : object, key,
+                   data.models.at(key)->category});
+  }
+  return out;
 }
 
 std::vector<OcamExample> MakeOcamExamples(const std::vector<CompletionSample>& samples,
@@ -184,25 +216,129 @@ RetrievalTrainJobResult RunRetrievalTrainJob(RetrievalTrainJobOptions options) {
   const std::vector<CadModel> library = LoadLibrary(data.library);
   const AlignData split = LoadAlignData(data, library);
   const std::vector<RetrievalLibraryItem> items = MakeRetrievalLibrary(library, data.cad_points, 7);
-  const auto to_examples = [&](const std::vector<CompletionSample>& samples) {
-    std::vector<RetrievalExample> out;
-    for (const CompletionSample& s : samples) {
-      const std::string key = s.catid_cad + "_" + s.id_cad;
-      out.push_back({data.use_partial ? s.object : s.target, key, split.models.at(key)->category});
-    }
-    return out;
-  };
-  const std::vector<RetrievalExample> test = to_examples(split.test);
-  const RetrievalTrainResult trained =
-      TrainRetrieval(to_examples(split.train), test, items, options.train);
+  const std::vector<RetrievalExample> held_out =
+      MakeRetrievalExamples(split.HeldOut(), split, data);
+  const RetrievalTrainResult trained = TrainRetrieval(
+      MakeRetrievalExamples(split.train, split, data), held_out, items, options.train);
   const RetrievalIndex index = BuildRetrievalIndex(
       trained.net, items, JoinPaths(options.train.loop.output_dir, "retrieval_embeddings.bin"));
   RetrievalTrainJobResult result;
-  if (test.empty()) return result;
+  if (held_out.empty()) return result;
   for (const auto& [name, kind] :
        {std::make_pair("whole library", RetrievalPool::Kind::kWholeLibrary),
         std::make_pair("same category", RetrievalPool::Kind::kCategory)}) {
-    result.pools.push_back({name, EvaluateRetrieval(trained.net, index, test, kind)});
+    result.pools.push_back({name, EvaluateRetrieval(trained.net, index, held_out, kind)});
+  }
+  return result;
+}
+
+void RetrievalEvalJobOptions::Check() const {
+  data.Check();
+  CAOA_CHECK_INPUT(!data.dataset_dir.empty(), "--dataset-dir", "required");
+  CAOA_CHECK_INPUT(FileExists(weights), weights, "retrieval weights not found");
+  CAOA_CHECK_INPUT(split == "held-out" || split == "val" || split == "test" || split == "train",
+                   "--split", "'" << split << "': expected held-out, val, test or train");
+}
+
+namespace {
+
+// Expected top-k accuracy of a random ranking among `candidates` models.
+double ChanceTopK(int k, int candidates) {
+  return candidates > 0 ? std::min(1.0, static_cast<double>(k) / candidates) : 0.0;
+}
+
+Json RetrievalMetricsJson(const RetrievalMetrics& m) {
+  return {{"queries", m.count},
+          {"top1_exact", m.top1_exact},
+          {"top5_exact", m.top5_exact},
+          {"top1_category", m.top1_category},
+          {"top5_category", m.top5_category}};
+}
+
+}  // namespace
+
+RetrievalEvalJobResult RunRetrievalEvalJob(const RetrievalEvalJobOptions& options) {
+  options.Check();
+  const AlignDataOptions& data = options.data;
+  const DescriptorNet net = DescriptorNet::Load(options.weights);
+  const std::vector<CadModel> library = LoadLibrary(data.library);
+  const AlignData split = LoadAlignData(data, library);
+  const std::vector<CompletionSample> samples = options.split == "held-out" ? split.HeldOut()
+                                                : options.split == "val"    ? split.val
+                                                : options.split == "test"   ? split.test
+                                                                            : split.train;
+  CAOA_CHECK_INPUT(!samples.empty(), data.dataset_dir,
+                   "dataset '" << data.dataset_name << "': no " << options.split
+                               << " samples whose CAD model is in " << data.library
+                               << ": not evaluated");
+  if (split.object_only && !data.use_partial && data.capcm_weights.empty()) {
+    LOG(WARNING) << "queries are the ground-truth completions, i.e. samples of the CAD surface "
+                    "itself (use --use-partial or --capcm for scan-like queries)";
+  }
+  std::vector<RetrievalExample> queries = MakeRetrievalExamples(samples, split, data);
+  if (!options.canonical_heading) {
+    for (size_t i = 0; i < queries.size(); ++i) {
+      Rng rng(DeriveSeed(options.seed, "retrieval_query_heading", i));
+      Points& object = queries[i].object;
+      object = RotatedAboutAxis(object, ScanUpAxis(), rng.Uniform(0, 2 * M_PI), Centroid(object));
+    }
+  }
+  const std::vector<RetrievalLibraryItem> items = MakeRetrievalLibrary(library, data.cad_points, 7);
+  const RetrievalIndex index = BuildRetrievalIndex(net, items, "");
+
+  RetrievalEvalJobResult result;
+  result.library_models = static_cast<int>(library.size());
+  std::map<std::string, int> models_of_category;
+  for (const CadModel& model : library) ++models_of_category[model.category];
+  std::map<std::string, std::vector<RetrievalExample>> by_category;
+  std::set<std::string> query_models;
+  for (const RetrievalExample& q : queries) {
+    by_category[q.category].push_back(q);
+    query_models.insert(q.cad_key);
+    result.chance_top1 += ChanceTopK(1, models_of_category[q.category]) / queries.size();
+    result.chance_top5 += ChanceTopK(5, models_of_category[q.category]) / queries.size();
+  }
+  result.query_models = static_cast<int>(query_models.size());
+  for (const auto& [name, kind] :
+       {std::make_pair("whole library", RetrievalPool::Kind::kWholeLibrary),
+        std::make_pair("same category", RetrievalPool::Kind::kCategory)}) {
+    result.pools.push_back({name, EvaluateRetrieval(net, index, queries, kind)});
+  }
+  for (const auto& [category, category_queries] : by_category) {
+    RetrievalCategoryResult row;
+    row.category = category;
+    row.library_models = models_of_category[category];
+    row.chance_top1 = ChanceTopK(1, row.library_models);
+    row.chance_top5 = ChanceTopK(5, row.library_models);
+    row.metrics = EvaluateRetrieval(net, index, category_queries, RetrievalPool::Kind::kCategory);
+    result.categories.push_back(row);
+  }
+  if (!options.output_json.empty()) {
+    Json json = {{"weights", options.weights},
+                 {"library", data.library},
+                 {"dataset", JoinPaths(data.dataset_dir, data.dataset_name)},
+                 {"split", options.split},
+                 {"queries_from", data.use_partial              ? "partial points"
+                                  : !data.capcm_weights.empty() ? "CAPCM completions"
+                                                                : "ground-truth completions"},
+                 {"capcm", data.capcm_weights},
+                 {"random_heading", !options.canonical_heading},
+                 {"seed", options.seed},
+                 {"library_models", result.library_models},
+                 {"query_models", result.query_models},
+                 {"same_category_chance_top1", result.chance_top1},
+                 {"same_category_chance_top5", result.chance_top5}};
+    for (const RetrievalPoolResult& pool : result.pools) {
+      json["pools"][pool.pool] = RetrievalMetricsJson(pool.metrics);
+    }
+    for (const RetrievalCategoryResult& row : result.categories) {
+      Json entry = RetrievalMetricsJson(row.metrics);
+      entry["library_models"] = row.library_models;
+      entry["chance_top1"] = row.chance_top1;
+      entry["chance_top5"] = row.chance_top5;
+      json["categories"][row.category] = entry;
+    }
+    WriteJsonFile(options.output_json, json);
   }
   return result;
 }

@@ -3,6 +3,12 @@
 // io/cad_library.h) and a completion dataset (dataset/storage.h) whose samples carry
 // scan_from_cad. Each job checks its options, loads the library and data, trains (writing the
 // checkpoint, CSV log and PNG curve under loop.output_dir) and returns what the command prints.
+//
+// Splits: a sample of split "train" trains, "val" and "test" are held out (never trained on).
+// For an object-only dataset (SN-Indoor, PCN, ShapeNet-55/34: views of one CAD model in its own
+// frame) a sample's split is its model's split in the library given now, not the one stored at
+// build time, so that a library whose splits change (a real library labelled later) needs no new
+// dataset; for S2C-Completion it is the stored split of the sample (its scan's).
 #pragma once
 
 #include <string>
@@ -53,7 +59,10 @@ struct OcamTrainJobResult {
 OcamTrainJobResult RunOcamTrainJob(OcamTrainJobOptions options);
 
 // The retrieval descriptor on the dataset's train split; the index of the library is written to
-// <out>/retrieval_embeddings.bin, and the test split is retrieved from two pools.
+// <out>/retrieval_embeddings.bin, and the held-out samples (val and test) validate and are
+// retrieved from two pools. Retrieval objects are in the scan convention (+Z up): the samples of
+// an object-only dataset, in the CAD frame (+Y up), are turned upright into it (+Y -> +Z, a
+// quarter turn about +X), so that the descriptor serves `caoa align` whatever data trained it.
 struct RetrievalTrainJobOptions {
   AlignDataOptions data;
   RetrievalTrainOptions train;
@@ -66,6 +75,37 @@ struct RetrievalTrainJobResult {
   std::vector<RetrievalPoolResult> pools;  // Empty: no test samples, not evaluated.
 };
 RetrievalTrainJobResult RunRetrievalTrainJob(RetrievalTrainJobOptions options);
+
+// `caoa eval-retrieval`: retrieval of held-out dataset objects by trained weights, with the
+// whole library as candidates and with the library models of the query's category (the query's
+// own model is among them, and is the right answer). Queries are the objects of the chosen split
+// (as in training: partial points, CAPCM completions or ground-truth completions), in the scan
+// convention, each turned about its up axis by a seeded random angle unless canonical_heading
+// (an object in a scan has any heading; the library models keep theirs).
+struct RetrievalEvalJobOptions {
+  AlignDataOptions data;
+  std::string weights;             // Retrieval weights (models/) or training checkpoint.
+  std::string split = "held-out";  // "held-out" (val and test), "val", "test" or "train".
+  bool canonical_heading = false;  // Keep each query's heading (the CAD's, in object-only data).
+  uint64_t seed = 1;               // Of the query headings.
+  std::string output_json;         // Results as JSON ("" = none); written atomically.
+  void Check() const;              // Throws InputError.
+};
+struct RetrievalCategoryResult {
+  std::string category;
+  int library_models = 0;  // Candidates of the same-category pool.
+  // Expected accuracy of a random ranking: mean over the queries of min(1, k / candidates).
+  double chance_top1 = 0.0, chance_top5 = 0.0;
+  RetrievalMetrics metrics;  // Same-category pool.
+};
+struct RetrievalEvalJobResult {
+  std::vector<RetrievalPoolResult> pools;           // "whole library", "same category".
+  double chance_top1 = 0.0, chance_top5 = 0.0;      // Of the same-category pool, over all queries.
+  std::vector<RetrievalCategoryResult> categories;  // By name.
+  int library_models = 0, query_models = 0;         // Distinct models queried.
+};
+// Throws InputError when the split has no sample whose model is in the library.
+RetrievalEvalJobResult RunRetrievalEvalJob(const RetrievalEvalJobOptions& options);
 
 // Pose errors of a trained OCAM checkpoint on the dataset's test split. Throws InputError when
 // the split has no sample whose CAD model is in the library, or the OCAM needs SEM and
