@@ -71,18 +71,24 @@ struct AlignData {
   }
 };
 
-AlignData LoadAlignData(const AlignDataOptions& options, const std::vector<CadModel>& library) {
+// Without `with_train` the train samples are not read (nor completed): an evaluation of the
+// held-out ones.
+AlignData LoadAlignData(const AlignDataOptions& options, const std::vector<CadModel>& library,
+                        bool with_train = true) {
   AlignData data;
   for (const CadModel& model : library) data.models[model.Key()] = &model;
   const DatasetReader reader = DatasetReader::Open(options.dataset_dir, options.dataset_name);
   data.object_only = reader.shards().front().kind != DatasetKind::kS2cCompletion;
   std::vector<std::string> flat;
+  size_t matched = 0;
   for (size_t i = 0; i < reader.size(); ++i) {
     const SampleEntry& entry = reader.entry(i);
     const auto model = data.models.find(entry.catid_cad + "_" + entry.id_cad);
     if (model == data.models.end()) continue;
+    ++matched;
     const std::string& split = data.object_only ? model->second->split : entry.split;
     auto& bucket = split == "test" ? data.test : split == "val" ? data.val : data.train;
+    if (!with_train && &bucket == &data.train) continue;
     if (options.max_samples > 0 && bucket.size() >= static_cast<size_t>(options.max_samples)) {
       continue;
     }
@@ -100,10 +106,10 @@ AlignData LoadAlignData(const AlignDataOptions& options, const std::vector<CadMo
     LOG(WARNING) << flat.size() << " samples with a flat pose (one scale component ~0) skipped: "
                  << JoinNamesForLog(flat, flat.size());
   }
-  CAOA_CHECK_INPUT(!data.train.empty() || !data.val.empty() || !data.test.empty(),
-                   options.dataset_dir, "no sample whose CAD model is in the library");
-  LOG(INFO) << data.train.size() << " train, " << data.val.size() << " val and " << data.test.size()
-            << " test samples";
+  CAOA_CHECK_INPUT(matched > flat.size(), options.dataset_dir,
+                   "no sample whose CAD model is in the library");
+  LOG(INFO) << (with_train ? std::to_string(data.train.size()) : "(not read)") << " train, "
+            << data.val.size() << " val and " << data.test.size() << " test samples";
   if (!options.capcm_weights.empty()) {
     const CapcmModel capcm = CapcmModel::Load(options.capcm_weights);
     ReplaceTargetsByCompletions(capcm, &data.train);
@@ -262,7 +268,7 @@ RetrievalEvalJobResult RunRetrievalEvalJob(const RetrievalEvalJobOptions& option
   const AlignDataOptions& data = options.data;
   const DescriptorNet net = DescriptorNet::Load(options.weights);
   const std::vector<CadModel> library = LoadLibrary(data.library);
-  const AlignData split = LoadAlignData(data, library);
+  const AlignData split = LoadAlignData(data, library, options.split == "train");
   const std::vector<CompletionSample> samples = options.split == "held-out" ? split.HeldOut()
                                                 : options.split == "val"    ? split.val
                                                 : options.split == "test"   ? split.test
