@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "caoa/exe/cli_test_util.h"
 #include "caoa/exe/commands.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/sim/cad_generator.h"
@@ -26,25 +27,6 @@ using RunResult = CommandResult;
 
 RunResult RunCaoa(const std::string& arguments) {
   return RunShellCommand(std::string(CAOA_BINARY) + " " + arguments);
-}
-
-// `caoa <arguments>` through RunCommandLine in this process (no process start: LibTorch takes
-// seconds to load on a busy machine), with stdout captured. For commands that only print.
-RunResult RunInProcess(const std::string& arguments) {
-  std::vector<std::string> words = {"caoa"};
-  for (const std::string& word : SplitWhitespace(arguments)) words.push_back(word);
-  std::vector<char*> argv;
-  for (std::string& word : words) argv.push_back(word.data());
-  argv.push_back(nullptr);
-  RunResult result;
-  testing::internal::CaptureStdout();
-  result.exit_code = RunCommandLine(static_cast<int>(words.size()), argv.data());
-  result.output = testing::internal::GetCapturedStdout();
-  return result;
-}
-
-bool Contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
 }
 
 // A small simulated library with every model in the train split (so that nothing has test
@@ -113,7 +95,7 @@ TEST(DataCliHelp, NoHelpTextRepeatsItsShownDefault) {
   const std::regex option_line(R"(^\s*--\S+ [A-Z][^=\s]*=(\S+)\s.*\(([^()]*)\)\s*$)");
   int checked = 0;
   for (const std::string& command : commands) {
-    const RunResult help = RunInProcess(command + " --help");
+    const RunResult help = RunCaoaInProcess(command + " --help");
     ASSERT_EQ(help.exit_code, 0) << command << ": " << help.output;
     for (const std::string& line : Split(help.output, '\n')) {
       std::smatch match;
@@ -141,13 +123,14 @@ TEST(DataCliHelp, HelpTextsNameTheCommandAndShowEveryDefault) {
       {"eval-retrieval",
        {"Usage: caoa eval-retrieval", "--split TEXT:{held-out,val,test,train}=held-out"}},
       {"dataset s2c", {"Usage: caoa dataset s2c", "--target-points INT=16384", "--seed UINT=2024"}},
-      {"dataset sn-indoor", {"Usage: caoa dataset sn-indoor", "--difficulty TEXT:{easy,medium,hard}=medium"}},
+      {"dataset sn-indoor",
+       {"Usage: caoa dataset sn-indoor", "--difficulty TEXT:{easy,medium,hard}=medium"}},
       {"dataset view", {"Usage: caoa dataset view", "--count INT=6", "--name TEXT=s2c"}},
       {"simulate", {"Usage: caoa simulate", "--pictures INT=2"}},
       {"eval-completion", {"Usage: caoa eval-completion", "--batch-size INT=8"}},
   };
   for (const auto& [command, expected] : cases) {
-    const RunResult help = RunInProcess(command + " --help");
+    const RunResult help = RunCaoaInProcess(command + " --help");
     EXPECT_EQ(help.exit_code, 0) << command << ": " << help.output;
     for (const std::string& part : expected) {
       EXPECT_TRUE(Contains(help.output, part)) << command << ": no '" << part << "' in\n"
@@ -185,8 +168,8 @@ TEST_F(DataCli, BrokenObjIsSkippedWithAnEscapedWarning) {
     ASSERT_TRUE(byte == '\n' || byte == '\r' || byte == '\t' || (byte >= 0x20 && byte < 0x7f))
         << "raw byte " << int(byte) << " in the output";
   }
-  const RunResult sem = RunCaoa("train sem --library " + Library() + " --out " +
-                                dir_.File("sem") + " --epochs 1 --batch-size 4 --cad-points 128 "
+  const RunResult sem = RunCaoa("train sem --library " + Library() + " --out " + dir_.File("sem") +
+                                " --epochs 1 --batch-size 4 --cad-points 128 "
                                 "--threads 1");
   ASSERT_EQ(sem.exit_code, 0) << sem.output;
   EXPECT_TRUE(Contains(sem.output, "CAD model " + *broken_key_ + " skipped")) << sem.output;
@@ -194,8 +177,8 @@ TEST_F(DataCli, BrokenObjIsSkippedWithAnEscapedWarning) {
   EXPECT_TRUE(Contains(sem.output, "not evaluated")) << sem.output;
   // The weights of the run can be exported into a folder that does not exist yet.
   const std::string weights = dir_.File("new/folder/sem.pt");
-  const RunResult exported = RunCaoa("export-weights --checkpoint " + dir_.File("sem/sem.ckpt") +
-                                     " --out " + weights);
+  const RunResult exported =
+      RunCaoa("export-weights --checkpoint " + dir_.File("sem/sem.ckpt") + " --out " + weights);
   EXPECT_EQ(exported.exit_code, 0) << exported.output;
   EXPECT_TRUE(FileExists(weights)) << exported.output;
   // An unwritable destination is named as such, not as a refused checkpoint.
@@ -209,9 +192,10 @@ TEST_F(DataCli, BrokenObjIsSkippedWithAnEscapedWarning) {
 TEST_F(DataCli, SplitsWithoutTestSamplesAreNotEvaluated) {
   const std::string data = "--library " + Library() + " --dataset-dir " + Datasets() +
                            " --dataset-name sn-indoor --max-samples 4 --cad-points 128";
-  const RunResult retrieval = RunCaoa("train retrieval " + data + " --out " +
-                                      dir_.File("retrieval") + " --epochs 1 --batch-size 4 "
-                                      "--threads 1");
+  const RunResult retrieval =
+      RunCaoa("train retrieval " + data + " --out " + dir_.File("retrieval") +
+              " --epochs 1 --batch-size 4 "
+              "--threads 1");
   ASSERT_EQ(retrieval.exit_code, 0) << retrieval.output;
   EXPECT_TRUE(Contains(retrieval.output, "retrieval: no test samples: not evaluated"))
       << retrieval.output;
@@ -225,14 +209,13 @@ TEST_F(DataCli, SplitsWithoutTestSamplesAreNotEvaluated) {
   ASSERT_EQ(ocam.exit_code, 0) << ocam.output;
   EXPECT_TRUE(Contains(ocam.output, "OCAM on the test split: no test samples: not evaluated"))
       << ocam.output;
-  const RunResult pose =
-      RunCaoa("eval-pose " + data + " --model " + dir_.File("ocam/ocam.ckpt"));
+  const RunResult pose = RunCaoa("eval-pose " + data + " --model " + dir_.File("ocam/ocam.ckpt"));
   EXPECT_EQ(pose.exit_code, 2) << pose.output;
   EXPECT_TRUE(Contains(pose.output, "no test samples")) << pose.output;
-  const RunResult capcm = RunCaoa(
-      "train capcm --data " + Datasets() + " --name snindoor --out " + dir_.File("capcm") +
-      " --epochs 1 --batch-size 2 --max-batches 1 --target-points 256 --object-points 128 "
-      "--context-points 0 --threads 1");
+  const RunResult capcm =
+      RunCaoa("train capcm --data " + Datasets() + " --name snindoor --out " + dir_.File("capcm") +
+              " --epochs 1 --batch-size 2 --max-batches 1 --target-points 256 --object-points 128 "
+              "--context-points 0 --threads 1");
   ASSERT_EQ(capcm.exit_code, 0) << capcm.output;
   EXPECT_TRUE(Contains(capcm.output, "val: no test samples in split 'test': not evaluated"))
       << capcm.output;
@@ -256,12 +239,12 @@ TEST_F(DataCli, UnwritableOutStopsATrainingAtOnce) {
 
 TEST_F(DataCli, DatasetViewFindsTheSetByItsKindName) {
   const std::string png = dir_.File("view.png");
-  const RunResult view = RunCaoa("dataset view --dataset " + Datasets() +
-                                 " --name sn-indoor --count 2 --out " + png);
+  const RunResult view =
+      RunCaoa("dataset view --dataset " + Datasets() + " --name sn-indoor --count 2 --out " + png);
   EXPECT_EQ(view.exit_code, 0) << view.output;
   EXPECT_TRUE(FileExists(png));
-  const RunResult missing = RunCaoa("dataset view --dataset " + Datasets() +
-                                    " --name pcn --out " + png);
+  const RunResult missing =
+      RunCaoa("dataset view --dataset " + Datasets() + " --name pcn --out " + png);
   EXPECT_EQ(missing.exit_code, 2) << missing.output;
   EXPECT_TRUE(Contains(missing.output, "datasets in the folder: snindoor")) << missing.output;
 }
@@ -294,9 +277,9 @@ TEST_F(DataCli, EmptyS2cDatasetIsOneWarningNotOneLinePerScan) {
     WriteS2cScene(dir_.File("annotations/s2c_v2_completion_" + scan.id_scan + ".json"), scan);
   }
   CreateDirectories(dir_.File("scans"));
-  const RunResult run = RunCaoa("dataset s2c --scans " + dir_.File("scans") + " --annotations " +
-                                dir_.File("annotations") + " --cad " + Library() + " --out " +
-                                dir_.File("s2c"));
+  const RunResult run =
+      RunCaoa("dataset s2c --scans " + dir_.File("scans") + " --annotations " +
+              dir_.File("annotations") + " --cad " + Library() + " --out " + dir_.File("s2c"));
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(Contains(run.output, "warning: empty dataset")) << run.output;
   EXPECT_TRUE(Contains(run.output, "30 of 30 scans have no folder")) << run.output;
@@ -312,13 +295,13 @@ TEST(DataCliReal, RealAnnotationFolderGivesOneSummary) {
   CAOA_REQUIRE_REAL_DATA();
   ScopedTempDir dir;
   const std::string real = RealDataDir();
-  const RunResult run =
-      RunCaoa("dataset s2c --scans " + real + "/scannet --annotations " + real +
-              "/s2c_completion/per_scene --cad " + real + "/shapenet --out " + dir.File("s2c") +
-              " --target-points 256");
+  const RunResult run = RunCaoa("dataset s2c --scans " + real + "/scannet --annotations " + real +
+                                "/s2c_completion/per_scene --cad " + real + "/shapenet --out " +
+                                dir.File("s2c") + " --target-points 256");
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(Contains(run.output, "74 flat models")) << run.output;
-  EXPECT_TRUE(Contains(run.output, "scene0006_01 model 3 (03211117_28b6e44e37586fd797e8123bbbc761d8)"))
+  EXPECT_TRUE(
+      Contains(run.output, "scene0006_01 model 3 (03211117_28b6e44e37586fd797e8123bbbc761d8)"))
       << run.output;
   EXPECT_TRUE(Contains(run.output, "1504 of 1505 scans have no folder")) << run.output;
   EXPECT_TRUE(Contains(run.output, "17 CAD models are not in the CAD library")) << run.output;
@@ -332,9 +315,10 @@ TEST(DataCliReal, RealAnnotationFolderGivesOneSummary) {
 TEST(DataCliReal, SimulateComparesWithEveryRealAnnotationFile) {
   CAOA_REQUIRE_REAL_DATA();
   ScopedTempDir dir;
-  const RunResult run = RunCaoa("simulate --world tiny --scenes 1 --objects 3 --frames 8 "
-                                "--pictures 0 --out " + dir.File("world") + " --compare-real " +
-                                RealDataDir() + "/s2c_completion/per_scene");
+  const RunResult run = RunCaoa(
+      "simulate --world tiny --scenes 1 --objects 3 --frames 8 "
+      "--pictures 0 --out " +
+      dir.File("world") + " --compare-real " + RealDataDir() + "/s2c_completion/per_scene");
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(Contains(run.output, "| scans | 1 | 1505 |")) << run.output;
   EXPECT_TRUE(Contains(run.output, "| 14218 |")) << run.output;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "caoa/dataset/storage.h"
+#include "caoa/exe/cli_test_util.h"
 #include "caoa/exe/commands.h"
 #include "caoa/io/cad_library.h"
 #include "caoa/io/scan2cad.h"
@@ -16,28 +17,6 @@
 
 namespace caoa {
 namespace {
-
-struct CliRun {
-  int exit_code = -1;
-  std::string output;
-};
-
-CliRun RunInProcess(const std::string& arguments) {
-  std::vector<std::string> words = {"caoa"};
-  for (const std::string& word : SplitWhitespace(arguments)) words.push_back(word);
-  std::vector<char*> argv;
-  for (std::string& word : words) argv.push_back(word.data());
-  argv.push_back(nullptr);
-  CliRun result;
-  testing::internal::CaptureStdout();
-  result.exit_code = RunCommandLine(static_cast<int>(words.size()), argv.data());
-  result.output = testing::internal::GetCapturedStdout();
-  return result;
-}
-
-bool Contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
 
 // Four table-like boxes of different proportions (two symmetric), a ShapeNet tree without index,
 // S2C per-scene files of a train and a val scene, and the ScanNet lists.
@@ -87,11 +66,11 @@ class LibraryCommand : public ::testing::Test {
 TEST_F(LibraryCommand, TrainSemOnARealStyleTree) {
   const std::string sem = " --epochs 1 --batch-size 2 --cad-points 64 --threads 1 --out ";
   // Without labels every model of a ShapeNet tree is unlabelled: a usage error, not a crash.
-  const CliRun unlabelled =
-      RunInProcess("train sem --library " + dir_.File("library") + sem + dir_.File("sem0"));
+  const CommandResult unlabelled =
+      RunCaoaInProcess("train sem --library " + dir_.File("library") + sem + dir_.File("sem0"));
   EXPECT_EQ(unlabelled.exit_code, 2);
-  const CliRun run = RunInProcess("train sem --library " + dir_.File("library") + labels_ + sem +
-                                  dir_.File("sem1"));
+  const CommandResult run = RunCaoaInProcess("train sem --library " + dir_.File("library") +
+                                             labels_ + sem + dir_.File("sem1"));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(Contains(run.output, "CAD labels: 4 of 5 library models labelled")) << run.output;
   EXPECT_TRUE(Contains(run.output,
@@ -102,13 +81,14 @@ TEST_F(LibraryCommand, TrainSemOnARealStyleTree) {
 }
 
 TEST_F(LibraryCommand, LabelWritesTheIndexOnce) {
-  const CliRun usage = RunInProcess("library label --library " + dir_.File("library"));
+  const CommandResult usage = RunCaoaInProcess("library label --library " + dir_.File("library"));
   EXPECT_EQ(usage.exit_code, 2);
-  const CliRun missing = RunInProcess("library label --library " + dir_.File("library") +
-                                      " --annotations " + dir_.File("nothing"));
+  const CommandResult missing = RunCaoaInProcess("library label --library " + dir_.File("library") +
+                                                 " --annotations " + dir_.File("nothing"));
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_FALSE(FileExists(CadLibraryIndexPath(dir_.File("library"))));
-  const CliRun run = RunInProcess("library label --library " + dir_.File("library") + labels_);
+  const CommandResult run =
+      RunCaoaInProcess("library label --library " + dir_.File("library") + labels_);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(Contains(run.output, "1 annotated models are not in the library")) << run.output;
   EXPECT_TRUE(Contains(run.output, "wrote " + CadLibraryIndexPath(dir_.File("library"))))
@@ -122,9 +102,9 @@ TEST_F(LibraryCommand, LabelWritesTheIndexOnce) {
   EXPECT_EQ(val, 2);
   EXPECT_EQ(unlabelled, 1);
   // The labelled index trains SEM without the options.
-  const CliRun sem = RunInProcess("train sem --library " + dir_.File("library") +
-                                  " --epochs 1 --batch-size 2 --cad-points 64 --threads 1 --out " +
-                                  dir_.File("sem"));
+  const CommandResult sem = RunCaoaInProcess(
+      "train sem --library " + dir_.File("library") +
+      " --epochs 1 --batch-size 2 --cad-points 64 --threads 1 --out " + dir_.File("sem"));
   ASSERT_EQ(sem.exit_code, 0) << sem.output;
   EXPECT_TRUE(Contains(sem.output, "SEM on 2 held-out models")) << sem.output;
 }
@@ -132,8 +112,8 @@ TEST_F(LibraryCommand, LabelWritesTheIndexOnce) {
 // An SN-Indoor dataset of the labelled tree: train models give train samples, the val models and
 // the unlabelled one test samples.
 TEST_F(LibraryCommand, SyntheticDatasetSplitsByTheLabels) {
-  const CliRun run = RunInProcess("dataset sn-indoor --cad " + dir_.File("library") + labels_ +
-                                  " --views 1 --out " + dir_.File("datasets"));
+  const CommandResult run = RunCaoaInProcess("dataset sn-indoor --cad " + dir_.File("library") +
+                                             labels_ + " --views 1 --out " + dir_.File("datasets"));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(Contains(run.output, "CAD labels: 4 of 5 library models labelled")) << run.output;
   const DatasetReader reader = DatasetReader::Open(dir_.File("datasets"), "snindoor");
