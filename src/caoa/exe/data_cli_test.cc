@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "caoa/exe/cli_test_util.h"
+#include "caoa/exe/cli_in_process_test.h"
 #include "caoa/exe/commands.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/sim/cad_generator.h"

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "caoa/dataset/storage.h"
-#include "caoa/exe/cli_test_util.h"
+#include "caoa/exe/cli_in_process_test.h"
 #include "caoa/exe/commands.h"
 #include "caoa/io/cad_library.h"
 #include "caoa/io/scan2cad.h"

@@ -62,7 +62,8 @@ bool IsLibraryFile(const fs::path& path) {
   const std::string name = path.filename().string();
   const std::string ext = path.extension().string();
   if (ext != ".h" && ext != ".cc") return false;
-  return name.find("_test.cc") == std::string::npos;
+  // Tests and test-only headers (`*_test.h`, included by tests only) may use testing/.
+  return name.find("_test.cc") == std::string::npos && name.find("_test.h") == std::string::npos;
 }
 
 struct Violation {
