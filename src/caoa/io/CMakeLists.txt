@@ -8,5 +8,7 @@ caoa_add_test(caoa_io_test
           malformed_cad_library_test.cc vox_test.cc cad_labels_test.cc
   DEPS caoa_io)
 # The pool's distance fields as meshes (VTK isosurface): apart from caoa_io for the fuzz build.
-caoa_add_library(caoa_vox_mesh SOURCES vox_mesh.cc DEPS caoa_io caoa_isosurface)
-caoa_add_test(caoa_vox_mesh_test SOURCES vox_mesh_test.cc DEPS caoa_vox_mesh)
+if(NOT CAOA_BUILD_FUZZERS)
+  caoa_add_library(caoa_vox_mesh SOURCES vox_mesh.cc DEPS caoa_io caoa_isosurface)
+  caoa_add_test(caoa_vox_mesh_test SOURCES vox_mesh_test.cc DEPS caoa_vox_mesh)
+endif()
