@@ -9,7 +9,7 @@ PACKAGES=(
   libeigen3-dev libcli11-dev nlohmann-json3-dev libgoogle-glog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev libgloo-dev libopenblas0-pthread libopenblas-pthread-dev parallel
-  libopen3d-dev libpcl-dev libnanoflann-dev libpng-dev nettle-dev
+  libopen3d-dev libpcl-dev libvtk9-dev libnanoflann-dev libpng-dev nettle-dev
 )
 
 scripts/install_packages.sh setup "${PACKAGES[@]}"
