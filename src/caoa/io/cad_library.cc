@@ -192,25 +192,38 @@ void WriteCadModelFiles(const std::string& root, const CadModel& model,
   WriteJsonFile(JoinPaths(folder, kMetaFileName), meta, -1);
 }
 
-void WriteCadLibraryIndex(const std::string& root, const std::vector<CadModel>& models) {
-  Json index = Json::array();
-  for (const CadModel& model : models) {
-    CAOA_CHECK(IsSafePathComponent(model.synset) && IsSafePathComponent(model.model_id))
-        << "bad model key " << model.Key();
-    index.push_back(IndexEntryJson(model.synset, model.model_id, model.category, model.variant,
-                                   model.symmetry, model.split, model.labelled, model.appearances,
-                                   model.conflicts, model.bbox_half_extent, model.bbox_center));
-  }
-  WriteJsonFile(JoinPaths(root, kIndexFileName), index, 1);
+namespace {
+
+// A model's index entry: its labels and box (the mesh is not used).
+CadLibraryEntry IndexEntryOfModel(const CadModel& model) {
+  CadLibraryEntry entry;
+  entry.synset = model.synset;
+  entry.model_id = model.model_id;
+  entry.category = model.category;
+  entry.variant = model.variant;
+  entry.split = model.split;
+  entry.symmetry = model.symmetry;
+  entry.labelled = model.labelled;
+  entry.appearances = model.appearances;
+  entry.conflicts = model.conflicts;
+  entry.has_box = true;
+  entry.bbox_half_extent = model.bbox_half_extent;
+  entry.bbox_center = model.bbox_center;
+  return entry;
 }
+
+}  // namespace
 
 void WriteCadLibrary(const std::string& root, const std::vector<CadModel>& models) {
   CreateDirectories(root);
   for (const CadModel& model : models) {
-    WriteCadModelFiles(root, model, "caoa procedural CAD model " + model.Key() + " " + model.variant);
+    WriteCadModelFiles(root, model,
+                       "caoa procedural CAD model " + model.Key() + " " + model.variant);
   }
   // Written last, so that an index never lists a model whose files are not complete.
-  WriteCadLibraryIndex(root, models);
+  std::vector<CadLibraryEntry> entries;
+  for (const CadModel& model : models) entries.push_back(IndexEntryOfModel(model));
+  WriteCadLibraryIndex(root, entries);
 }
 
 std::string CadLibraryIndexPath(const std::string& root) { return JoinPaths(root, kIndexFileName); }

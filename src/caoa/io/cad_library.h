@@ -46,11 +46,10 @@ void ComputeModelBox(CadModel* model);
 // model, and `labelled` / `appearances` / `conflicts` where they differ from the defaults
 // (true / 0 / 0), so that procedural indexes keep their old bytes. All writes atomic.
 void WriteCadLibrary(const std::string& root, const std::vector<CadModel>& models);
-// Its two parts, for writers that add models one at a time (`caoa library import-vox`): one
-// model's OBJ + JSON (atomic each), and the index of `models` (their meshes are not used).
+// One model's OBJ + JSON (atomic each), for writers that add models one at a time (`caoa library
+// import-vox`; the index then by WriteCadLibraryIndex below).
 void WriteCadModelFiles(const std::string& root, const CadModel& model,
                         const std::string& obj_comment);
-void WriteCadLibraryIndex(const std::string& root, const std::vector<CadModel>& models);
 // <root>/<synset>/<id>/models, the folder of a model's files.
 std::string CadModelFolder(const std::string& root, const std::string& synset,
                            const std::string& model_id);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <set>
 #include <sstream>
 
 #include "caoa/geometry/chamfer.h"
@@ -88,44 +89,41 @@ VoxModelFrame FrameOf(const VoxGrid& grid, const TriangleMesh& grid_mesh,
   return ModelFrameFromBox(grid, box->second.center, box->second.half_extent);
 }
 
-// Meshes one model and writes its files, the record last. Returns whether the frame was estimated.
-bool ImportOne(const VoxImportOptions& options, const VoxPoolEntry& entry,
+// Meshes one model and writes its files, the record (with `settings`, MeshSettings) last.
+void ImportOne(const VoxImportOptions& options, const VoxPoolEntry& entry,
                const std::map<std::string, CadBox>& boxes, const std::string& source_bytes,
-               const std::string& source_sha256) {
+               const std::string& source_sha256, const Json& settings) {
   const VoxGrid grid = ParseVox(source_bytes, entry.vox_path);
   CadModel model;
   model.synset = entry.synset;
   model.model_id = entry.model_id;
   model.mesh = GridMeshFromVox(grid, options.mesh, entry.vox_path);
-  const bool estimated = boxes.count(entry.Key()) == 0;
   TransformMesh(FrameOf(grid, model.mesh, boxes, entry.Key()).ModelFromGrid(), &model.mesh);
   ComputeModelBox(&model);
   WriteCadModelFiles(options.out, model,
                      "caoa: isosurface of Scan2CAD's " + entry.synset + "/" + entry.model_id +
                          ".vox (caoa library import-vox)");
-  const Json record = {
-      {"synset", entry.synset},
-      {"model_id", entry.model_id},
-      {"source", entry.vox_path},
-      {"source_sha256", source_sha256},
-      {"settings", MeshSettings(options.mesh, estimated ? "unit_diagonal" : "annotation_box")},
-      {"vertices", model.mesh.NumVertices()},
-      {"faces", model.mesh.NumFaces()},
-      {"bbox", VectorJson(model.bbox_half_extent)},
-      {"center", VectorJson(model.bbox_center)}};
+  const Json record = {{"synset", entry.synset},
+                       {"model_id", entry.model_id},
+                       {"source", entry.vox_path},
+                       {"source_sha256", source_sha256},
+                       {"settings", settings},
+                       {"vertices", model.mesh.NumVertices()},
+                       {"faces", model.mesh.NumFaces()},
+                       {"bbox", VectorJson(model.bbox_half_extent)},
+                       {"center", VectorJson(model.bbox_center)}};
   WriteJsonFile(RecordPath(options.out, entry), record, 1);
-  return estimated;
 }
 
 // The index, labelled from `labels`, when every pool model has a record.
 bool WriteIndexWhenComplete(const VoxImportOptions& options, const std::vector<VoxPoolEntry>& pool,
-                            const std::vector<std::string>& failed_keys,
-                            const CadLabelTable& labels, VoxImportReport* report) {
+                            const std::set<std::string>& failed_keys, const CadLabelTable& labels,
+                            VoxImportReport* report) {
   std::vector<CadLibraryEntry> entries;
   for (const VoxPoolEntry& entry : pool) {
     const std::string record = RecordPath(options.out, entry);
     if (!FileExists(record)) {
-      if (std::find(failed_keys.begin(), failed_keys.end(), entry.Key()) != failed_keys.end()) {
+      if (failed_keys.count(entry.Key()) > 0) {
         continue;  // Broken source: left out of the index (reported).
       }
       return false;
@@ -258,7 +256,7 @@ VoxImportReport ImportVoxPool(const VoxImportOptions& options) {
   report.shard_models = mine.size();
   Progress::SetEnabled(!options.quiet);
   Progress progress("import-vox " + options.shard.ToString(), mine.size());
-  std::vector<std::string> failed_keys;
+  std::set<std::string> failed_keys;
   for (size_t k : mine) {
     const VoxPoolEntry& entry = pool[k];
     const bool estimated = boxes.count(entry.Key()) == 0;
@@ -271,13 +269,13 @@ VoxImportReport ImportVoxPool(const VoxImportOptions& options) {
       if (options.resume && IsUpToDate(RecordPath(options.out, entry), sha256, settings)) {
         ++report.kept;
       } else {
-        ImportOne(options, entry, boxes, bytes, sha256);
+        ImportOne(options, entry, boxes, bytes, sha256, settings);
         ++report.meshed;
       }
     } catch (const InputError& error) {
       LOG(WARNING) << "CAD model " << entry.Key() << " skipped: " << error.what();
       report.failed.push_back(entry.Key() + ": " + error.what());
-      failed_keys.push_back(entry.Key());
+      failed_keys.insert(entry.Key());
     }
     progress.Advance();
   }
