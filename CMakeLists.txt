@@ -46,6 +46,27 @@ message(STATUS "Found PCL ${PCL_VERSION}: ${PCL_LIBRARIES}")
 
 include(cmake/CaoaHelpers.cmake)
 
+# The Python module `caoa` (src/caoa/pybind, docs/python.md): on by default when Debian's
+# pybind11-dev and the Python 3 headers are found, always for Debian's /usr/bin/python3 (with
+# python3-numpy) unless Python3_EXECUTABLE names another interpreter.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+set(CAOA_PYTHON_FOUND OFF)
+if(Python3_FOUND AND pybind11_FOUND)
+  set(CAOA_PYTHON_FOUND ON)
+endif()
+option(CAOA_BUILD_PYTHON "Build the caoa Python module (pybind11)" ${CAOA_PYTHON_FOUND})
+if(CAOA_BUILD_PYTHON AND NOT CAOA_PYTHON_FOUND)
+  message(FATAL_ERROR "CAOA_BUILD_PYTHON needs pybind11-dev and python3-dev")
+endif()
+set(CAOA_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+    "Where cmake --install puts the caoa Python module, relative to the prefix")
+
 if(CAOA_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()

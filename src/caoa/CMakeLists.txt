@@ -15,6 +15,11 @@ foreach(module util geometry io eval render nn dataset sim capcm align baseline 
   endif()
 endforeach()
 
+# The Python module (caoa_python -> <build>/python/caoa*.so), above every library like exe/.
+if(CAOA_BUILD_PYTHON)
+  add_subdirectory(pybind)
+endif()
+
 # Test-only: tiny trained networks and a tiny simulated world with its dataset, for the tests
 # that train or align (above the libraries they use).
 if(CAOA_BUILD_TESTS)

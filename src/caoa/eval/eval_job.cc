@@ -27,7 +27,7 @@ void EvalJobOptions::Check() const {
   benchmark.Check();
 }
 
-BenchmarkResult RunEvalJob(const EvalJobOptions& options) {
+BenchmarkResult EvaluatePredictions(const EvalJobOptions& options) {
   options.Check();
   const std::vector<ScanAnnotation> annotations = ReadAnnotations(options.annotations);
   CadAppearances appearances;
@@ -42,7 +42,14 @@ BenchmarkResult RunEvalJob(const EvalJobOptions& options) {
   const BenchmarkResult result =
       EvaluateBenchmark(annotations, appearances, predictions, options.benchmark);
   for (const std::string& warning : result.warnings) LOG(WARNING) << warning;
+  if (!options.output_json.empty()) {
+    WriteFileAtomic(options.output_json, BenchmarkResultToJson(result, options.benchmark));
+  }
+  return result;
+}
 
+BenchmarkResult RunEvalJob(const EvalJobOptions& options) {
+  const BenchmarkResult result = EvaluatePredictions(options);
   const std::vector<std::pair<std::string, BenchmarkResult>> rows = {{options.label, result}};
   std::printf("Scan2CAD benchmark: %d scans, %d/%d aligned (%d predictions, %d skipped)\n\n",
               result.NumScans(), result.Aligned(), result.Total(), result.num_predictions,
@@ -51,10 +58,7 @@ BenchmarkResult RunEvalJob(const EvalJobOptions& options) {
               FormatBenchmarkTable(rows, TableLayout::kNineClasses).c_str());
   std::printf("CAOA paper, Table 1 columns:\n\n%s",
               FormatBenchmarkTable(rows, TableLayout::kPaper).c_str());
-  if (!options.output_json.empty()) {
-    WriteFileAtomic(options.output_json, BenchmarkResultToJson(result, options.benchmark));
-    std::printf("\nwrote %s\n", options.output_json.c_str());
-  }
+  if (!options.output_json.empty()) std::printf("\nwrote %s\n", options.output_json.c_str());
   return result;
 }
 

@@ -21,7 +21,11 @@ struct EvalJobOptions {
   void Check() const;  // Throws InputError on bad thresholds (naming the option), missing inputs.
 };
 
-// Loads everything, scores, prints both table layouts to stdout, writes the JSON (atomically).
+// Loads everything, scores, logs the warnings, writes the JSON (atomically) when asked; prints
+// nothing (what the Python bindings call).
+BenchmarkResult EvaluatePredictions(const EvalJobOptions& options);
+
+// EvaluatePredictions, then both table layouts printed to stdout.
 BenchmarkResult RunEvalJob(const EvalJobOptions& options);
 
 // Reads Scan2CAD annotations (full_annotations.json or a folder of S2C-Completion files) and

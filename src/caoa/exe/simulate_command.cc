@@ -37,41 +37,34 @@ void PrintReport(const SimulateJobOptions& options, const SimulateJobReport& rep
 
 int RunSimulate(int argc, char** argv) {
   SimulateJobOptions options;
-  std::string world_name, shard = "0/1", out;
-  int scenes = 0, first_index = -1, frames = 0, objects = -1;
-  long long seed = -1;
-  std::string cad_split;
-  bool resume = false;
+  WorldChoice choice;
+  std::string shard = "0/1";
   CLI::App app("Generate a simulated world in the ScanNet / Scan2CAD / ShapeNet layouts",
                "caoa simulate");
-  app.add_option("--out", out, "output folder")->required();
-  app.add_option("--world", world_name, "named world: train, val or tiny (sets the defaults below)");
-  app.add_option("--scenes", scenes, "number of scenes (0 = the named world's, 1 without --world)");
-  app.add_option("--seed", seed, "world seed (-1 = the named world's, 1 without --world)");
-  app.add_option("--first-index", first_index,
-                 "index of the first scene (scene%04d_00; -1 = the named world's, 0 without --world)");
-  app.add_option("--cad-split", cad_split,
-                 "CAD models that furnish the rooms: train, test, all (default: the named world's)");
-  app.add_option("--objects", objects,
+  app.add_option("--out", choice.out_dir, "output folder")->required();
+  app.add_option("--world", choice.world,
+                 "named world: train, val or tiny (sets the defaults below)");
+  app.add_option("--scenes", choice.scenes,
+                 "number of scenes (0 = the named world's, 1 without --world)");
+  app.add_option("--seed", choice.seed, "world seed (-1 = the named world's, 1 without --world)");
+  app.add_option(
+      "--first-index", choice.first_index,
+      "index of the first scene (scene%04d_00; -1 = the named world's, 0 without --world)");
+  app.add_option(
+      "--cad-split", choice.cad_split,
+      "CAD models that furnish the rooms: train, test, all (default: the named world's)");
+  app.add_option("--objects", choice.objects,
                  "fixed number of annotated objects per room (0 = real distribution, -1 = the "
                  "named world's)");
-  app.add_option("--frames", frames, "depth frames per scan (0 = the named world's)");
+  app.add_option("--frames", choice.frames, "depth frames per scan (0 = the named world's)");
   app.add_option("--shard", shard, "i/N: generate only scenes k with k mod N == i");
-  app.add_flag("--resume", resume, "keep scenes that are already complete");
+  app.add_flag("--resume", choice.resume, "keep scenes that are already complete");
   app.add_option("--compare-real", options.compare_real,
                  "folder of real S2C-Completion per-scene JSON files to compare statistics with");
   app.add_option("--pictures", options.pictures, "PNGs of the first N scenes");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
-  options.world = world_name.empty() ? WorldOptions() : NamedWorld(world_name, out);
-  options.world.out_dir = out;
-  if (scenes > 0) options.world.num_scenes = scenes;
-  if (seed >= 0) options.world.seed = static_cast<uint64_t>(seed);
-  if (first_index >= 0) options.world.first_scene_index = first_index;
-  if (!cad_split.empty()) options.world.cad_split = cad_split;
-  if (frames > 0) options.world.scan.num_frames = frames;
-  if (objects >= 0) options.world.room.fixed_object_count = objects;
-  options.world.shard = ParseShard(shard);
-  options.world.resume = resume;
+  choice.shard = ParseShard(shard);
+  options.world = WorldOptionsOf(choice);
   const SimulateJobReport report = RunSimulateJob(options);
   PrintReport(options, report);
   return 0;

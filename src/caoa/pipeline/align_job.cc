@@ -363,8 +363,7 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
       const Timer segmentation;
       const ScanObjects objects = MasksOf(scene, path, options);
       report.segmentation_seconds += segmentation.ElapsedSeconds();
-      const SceneAlignment alignment = aligner.Align(scan_id, scene.mesh.vertices, objects,
-                                                     candidates);
+      SceneAlignment alignment = aligner.Align(scan_id, scene.mesh.vertices, objects, candidates);
       report.alignment_seconds += alignment.seconds.total;
       SceneOutputOptions outputs = options.outputs;
       outputs.settings = scan_settings;
@@ -379,6 +378,7 @@ AlignJobReport RunAlignJob(const AlignJobOptions& options) {
                           {"skipped", alignment.skipped.size()},
                           {"seconds", alignment.seconds.total}});
       progress.Advance(1, StrCat(scan_id, ": ", alignment.objects.size(), " objects"));
+      if (options.on_scan_aligned) options.on_scan_aligned(std::move(alignment));
     } catch (const std::exception& error) {
       // A scan's own problem (unreadable mesh, corrupt masks, ...): report it and go on.
       LOG(ERROR) << scan_id << ": " << error.what();

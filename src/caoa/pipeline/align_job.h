@@ -62,6 +62,9 @@ struct AlignJobOptions {
   // A scan with more mesh vertices is refused (recorded as that scan's failure) before its mesh
   // is read: see kDefaultMaxScanVertices.
   uint64_t max_scan_vertices = kDefaultMaxScanVertices;
+  // Called with each scan's alignment once its outputs are written (not for scans kept by
+  // --resume or failed ones), on the job's thread: how the Python bindings return the results.
+  std::function<void(SceneAlignment&&)> on_scan_aligned;
   void Check() const;  // Throws InputError.
 };
 

@@ -43,6 +43,21 @@ void WriteWorldManifest(const SimulateJobOptions& options, const std::string& st
 
 }  // namespace
 
+WorldOptions WorldOptionsOf(const WorldChoice& choice) {
+  WorldOptions world =
+      choice.world.empty() ? WorldOptions() : NamedWorld(choice.world, choice.out_dir);
+  world.out_dir = choice.out_dir;
+  if (choice.scenes > 0) world.num_scenes = choice.scenes;
+  if (choice.seed >= 0) world.seed = static_cast<uint64_t>(choice.seed);
+  if (choice.first_index >= 0) world.first_scene_index = choice.first_index;
+  if (!choice.cad_split.empty()) world.cad_split = choice.cad_split;
+  if (choice.frames > 0) world.scan.num_frames = choice.frames;
+  if (choice.objects >= 0) world.room.fixed_object_count = choice.objects;
+  world.shard = choice.shard;
+  world.resume = choice.resume;
+  return world;
+}
+
 SimulateJobReport RunSimulateJob(const SimulateJobOptions& options) {
   AnnotationStatistics real_stats;
   const bool have_real = !options.compare_real.empty();

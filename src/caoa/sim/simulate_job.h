@@ -3,12 +3,30 @@
 // statistics and world.json.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "caoa/sim/world.h"
 
 namespace caoa {
+
+// What `caoa simulate` (and caoa.simulate_world in Python) is told about the world: a named
+// world's defaults, each overridden when set. The "unset" values are the CLI's defaults.
+struct WorldChoice {
+  std::string out_dir;
+  std::string world;      // "train" | "val" | "tiny" (NamedWorld); "" = WorldOptions() defaults.
+  int scenes = 0;         // 0 = the named world's (1 without a name).
+  int64_t seed = -1;      // -1 = the named world's (1 without a name).
+  int first_index = -1;   // -1 = the named world's (0 without a name).
+  std::string cad_split;  // "" = the named world's.
+  int objects = -1;       // Annotated objects per room; 0 = real distribution, -1 = the world's.
+  int frames = 0;         // Depth frames per scan; 0 = the named world's.
+  Shard shard;
+  bool resume = false;
+};
+// The world options of a choice (WorldOptions::Check() is left to the job).
+WorldOptions WorldOptionsOf(const WorldChoice& choice);
 
 struct SimulateJobOptions {
   WorldOptions world;

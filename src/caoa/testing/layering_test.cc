@@ -44,6 +44,10 @@ const std::map<std::string, std::set<std::string>>& AllowedIncludes() {
       {"exe",
        {"util", "geometry", "io", "render", "eval", "segment", "baseline", "nn", "dataset",
         "capcm", "align", "pipeline", "sim"}},
+      // The Python module: bindings of the libraries, beside exe/ (never used by it).
+      {"pybind",
+       {"util", "geometry", "io", "render", "eval", "segment", "baseline", "nn", "dataset",
+        "capcm", "align", "pipeline", "sim"}},
       // Test helpers (test-only libraries): the tiny world fixture uses the simulator.
       {"testing",
        {"util", "geometry", "io", "render", "eval", "segment", "baseline", "nn", "dataset",
