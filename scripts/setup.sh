@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev libgloo-dev libopenblas0-pthread libopenblas-pthread-dev parallel
   libopen3d-dev libpcl-dev libvtk9-dev libnanoflann-dev libpng-dev nettle-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
 )
 
 scripts/install_packages.sh setup "${PACKAGES[@]}"
