@@ -6,7 +6,6 @@ Run them with the module of a build tree on the path, as CTest does (caoa_python
 """
 import os
 import pathlib
-import shutil
 import subprocess
 import threading
 import time
@@ -61,16 +60,19 @@ def world(work):
 
 
 class Spinner:
-    """A Python thread that counts while it holds the GIL."""
+    """A pure-Python thread that notes the time every 1000 loops (it runs only with the GIL)."""
 
     def __init__(self):
-        self.count = 0
+        self.times = []
         self._stop = False
         self._thread = threading.Thread(target=self._run, daemon=True)
 
     def _run(self):
+        count = 0
         while not self._stop:
-            self.count += 1
+            count += 1
+            if count % 1000 == 0:
+                self.times.append(time.perf_counter())
 
     def __enter__(self):
         self._thread.start()
@@ -88,13 +90,11 @@ def aligned(world, work):
     the call: how far it got while align ran is the GIL test's evidence."""
     out = work / "align"
     with Spinner() as spinner:
-        before = spinner.count
         start = time.perf_counter()
         result = caoa.align(str(world["scan"]), str(world["library"]), str(out), threads=1,
                             quiet=True, no_render=True)
-        seconds = time.perf_counter() - start
-        during = spinner.count - before
-    return {"result": result, "out": out, "spinner_counts": during, "seconds": seconds}
+        end = time.perf_counter()
+    return {"result": result, "out": out, "call": (start, end), "spinner_times": spinner.times}
 
 
 @pytest.fixture(scope="session")

@@ -46,10 +46,14 @@ def test_completion_points_are_a_view_of_the_result(aligned, tmp_path):
 
 
 def test_gil_is_released_while_align_runs(aligned):
-    # A pure-Python thread counted while align ran: with the GIL held for the whole call it could
-    # not have run at all (align takes seconds; a held GIL would leave it a few switches).
-    assert aligned["seconds"] > 0.2
-    assert aligned["spinner_counts"] > 10000, aligned
+    # A pure-Python thread noted the time every 1000 loops while align ran. With the GIL held for
+    # the call it could not run between the call's first and last few milliseconds; released, it
+    # runs all along.
+    start, end = aligned["call"]
+    assert end - start > 0.3, "align too short for the check"
+    inside = [t for t in aligned["spinner_times"] if start + 0.05 < t < end - 0.05]
+    assert len(inside) >= 3, (start, end, len(aligned["spinner_times"]))
+    assert max(inside) - min(inside) > 0.5 * (end - start - 0.1)
 
 
 def test_evaluate_agrees_with_caoa_eval(aligned, world, caoa_binary, tmp_path):
@@ -65,7 +69,7 @@ def test_evaluate_agrees_with_caoa_eval(aligned, world, caoa_binary, tmp_path):
     assert result.num_predictions == len(aligned["result"].scans[0].objects)
     assert result.instance_average == pytest.approx(result.aligned / result.total)
     assert sum(c["total"] for c in result.per_class.values()) == result.total
-    assert json.dumps(cli).count(str(result.aligned)) > 0
+    assert (cli["aligned"], cli["instance_average"]) == (result.aligned, result.instance_average)
     assert "|" in result.table() and "|" in result.table(paper=True)
     # The same numbers from objects in memory, and stricter thresholds never align more.
     scans = caoa.read_scan_annotations(str(world["annotations"]))

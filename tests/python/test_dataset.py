@@ -11,8 +11,9 @@ def test_reader_matches_the_manifest(dataset):
     reader = caoa.DatasetReader(str(dataset["dir"]), dataset["name"])
     manifest = json.loads(next(dataset["dir"].glob("tiny.*.manifest.json")).read_text())
     assert reader.kind == "s2c" and len(reader) > 0 and reader.num_shards == 1
-    assert [e["sample_id"] for e in reader.entries] == [s["id"] for s in manifest["samples"]] \
-        or len(reader.entries) == len(manifest["samples"])
+    assert [e["sample_id"] for e in reader.entries] == [s["id"] for s in manifest["samples"]]
+    assert [(e["num_object"], e["num_context"], e["num_target"]) for e in reader.entries] == \
+        [(s["object"], s["context"], s["target"]) for s in manifest["samples"]]
     sample = reader[0]
     entry = reader.entry(0)
     assert sample.sample_id == entry["sample_id"]
