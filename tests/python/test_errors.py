@@ -44,5 +44,7 @@ def test_align_options(world, tmp_path):
         caoa.align(scan, library, str(tmp_path), method="icp")
     with pytest.raises(caoa.InputError, match="--max-scan-vertices"):
         caoa.align(scan, library, str(tmp_path), max_scan_vertices=0)
+    with pytest.raises(caoa.InputError, match="no_such_models"):  # pathlib.Path keywords too.
+        caoa.align(world["scan"], world["library"], tmp_path, models=tmp_path / "no_such_models")
     with pytest.raises(TypeError, match="unexpected keyword argument 'scene'"):
         caoa.simulate_world(str(tmp_path), scene=3)

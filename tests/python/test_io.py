@@ -106,3 +106,13 @@ def test_ground_truth_csv_written_by_the_binary(world, caoa_binary, tmp_path):
     assert lenient[0].header and len(lenient) == len(rows) + 1
     caoa.io.write_prediction_csv(str(tmp_path / "again.csv"), rows)
     assert (tmp_path / "again.csv").read_text() == (tmp_path / "scene9000_00.csv").read_text()
+
+
+def test_paths_may_be_pathlib_paths(world, tmp_path):
+    scene = caoa.read_scannet_scene(world["scan"])  # A pathlib.Path, as open() takes.
+    assert scene.scene_id == "scene9000_00"
+    assert len(caoa.read_scan_annotations(world["annotations"])) == 1
+    caoa.io.write_ply_mesh(tmp_path / "m.ply", scene.mesh)
+    assert caoa.read_ply_mesh(tmp_path / "m.ply").num_vertices == scene.mesh.num_vertices
+    with pytest.raises(TypeError):
+        caoa.read_ply_mesh(b"/bytes/are/not/paths.ply")

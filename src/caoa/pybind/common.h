@@ -20,6 +20,7 @@
 
 #include <map>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -30,6 +31,13 @@ namespace caoa {
 namespace python {
 
 namespace py = pybind11;
+
+// A path argument: a str or any os.PathLike (pathlib.Path), as Python's open() takes them; it
+// converts to the std::string caoa's functions take.
+struct Path {
+  std::string value;
+  operator const std::string&() const { return value; }
+};
 
 // A rows x cols array over `data` whose lifetime is that of `owner` (no copy; writeable).
 template <typename Scalar>
@@ -73,7 +81,11 @@ class Kwargs {
     auto found = left_.find(name);
     if (found == left_.end()) return false;
     try {
-      *value = found->second.cast<T>();
+      if constexpr (std::is_same_v<T, std::string>) {
+        *value = found->second.cast<Path>().value;  // A str or an os.PathLike.
+      } else {
+        *value = found->second.cast<T>();
+      }
     } catch (const py::cast_error&) {
       throw py::type_error(function_ + "(): " + name + " has the wrong type (" +
                            std::string(py::str(py::type::of(found->second).attr("__name__"))) +
@@ -108,3 +120,29 @@ void BindSim(py::module_& module);
 
 }  // namespace python
 }  // namespace caoa
+
+namespace pybind11 {
+namespace detail {
+
+// caoa::python::Path from a str or an os.PathLike (os.fspath), not from bytes.
+template <>
+struct type_caster<caoa::python::Path> {
+  PYBIND11_TYPE_CASTER(caoa::python::Path, const_name("str | os.PathLike"));
+  bool load(handle source, bool) {
+    PyObject* text = PyOS_FSPath(source.ptr());
+    if (text == nullptr) {
+      PyErr_Clear();
+      return false;
+    }
+    object path = reinterpret_steal<object>(text);
+    if (!PyUnicode_Check(path.ptr())) return false;
+    value.value = path.cast<std::string>();
+    return true;
+  }
+  static handle cast(const caoa::python::Path& path, return_value_policy, handle) {
+    return str(path.value).release();
+  }
+};
+
+}  // namespace detail
+}  // namespace pybind11

@@ -73,14 +73,14 @@ void BindReader(py::module_& m) {
   py::class_<DatasetReader>(m, "DatasetReader",
                             "Random access to the samples of a dataset <dir>/<name>.<i>-of-<N>"
                             ".caoads (all shards) or of one shard; reads are thread-safe.")
-      .def(py::init([](const std::string& dir, const std::string& name) {
+      .def(py::init([](const Path& dir, const std::string& name) {
              py::gil_scoped_release release;
              return DatasetReader::Open(dir, name);
            }),
            py::arg("dir"), py::arg("name"))
       .def_static(
           "open_shard",
-          [](const std::string& manifest) {
+          [](const Path& manifest) {
             py::gil_scoped_release release;
             return DatasetReader::OpenShard(manifest);
           },

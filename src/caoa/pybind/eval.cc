@@ -114,7 +114,7 @@ void BindEval(py::module_& m) {
   BindResult(m);
   m.def(
       "evaluate",
-      [](const std::string& annotations, const std::string& predictions, py::kwargs kwargs) {
+      [](const Path& annotations, const Path& predictions, py::kwargs kwargs) {
         EvalJobOptions options;
         options.annotations = annotations;
         options.predictions = predictions;

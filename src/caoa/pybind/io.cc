@@ -27,7 +27,7 @@ py::dict AttributesDict(VertexAttributes&& attributes) {
 void BindFiles(py::module_& m) {
   m.def(
       "read_ply_mesh",
-      [](const std::string& path, bool attributes) -> py::object {
+      [](const Path& path, bool attributes) -> py::object {
         VertexAttributes extra;
         TriangleMesh mesh;
         {
@@ -43,28 +43,28 @@ void BindFiles(py::module_& m) {
       "arrays own the values read (no copy).");
   m.def(
       "read_ply_point_cloud",
-      [](const std::string& path) {
+      [](const Path& path) {
         py::gil_scoped_release release;
         return ReadPlyPointCloud(path);
       },
       py::arg("path"), "The vertices of a PLY file with their colours and normals when present.");
   m.def(
       "write_ply_mesh",
-      [](const std::string& path, const TriangleMesh& mesh) { WritePlyMesh(path, mesh); },
-      py::arg("path"), py::arg("mesh"), "Binary little-endian PLY, written atomically.");
+      [](const Path& path, const TriangleMesh& mesh) { WritePlyMesh(path, mesh); }, py::arg("path"),
+      py::arg("mesh"), "Binary little-endian PLY, written atomically.");
   m.def(
       "write_ply_point_cloud",
-      [](const std::string& path, const PointCloud& cloud) { WritePlyPointCloud(path, cloud); },
+      [](const Path& path, const PointCloud& cloud) { WritePlyPointCloud(path, cloud); },
       py::arg("path"), py::arg("cloud"), "Binary little-endian PLY, written atomically.");
   m.def(
       "read_obj",
-      [](const std::string& path) {
+      [](const Path& path) {
         py::gil_scoped_release release;
         return ReadObj(path);
       },
       py::arg("path"), "A Wavefront OBJ mesh (ShapeNet's model_normalized.obj).");
   m.def(
-      "write_obj", [](const std::string& path, const TriangleMesh& mesh) { WriteObj(path, mesh); },
+      "write_obj", [](const Path& path, const TriangleMesh& mesh) { WriteObj(path, mesh); },
       py::arg("path"), py::arg("mesh"), "Vertices and triangles, written atomically.");
 }
 
@@ -131,7 +131,7 @@ void BindScanNet(py::module_& m) {
       });
   m.def(
       "read_scannet_scene",
-      [](const std::string& scene_dir, const std::string& scene_id) {
+      [](const Path& scene_dir, const std::string& scene_id) {
         py::gil_scoped_release release;
         return ReadScanNetScene(scene_dir, scene_id);
       },
@@ -173,16 +173,25 @@ void BindScan2Cad(py::module_& m) {
       .def("__repr__", [](const ScanAnnotation& a) {
         return StrCat("ScanAnnotation(", a.id_scan, ", ", a.aligned_models.size(), " models)");
       });
-  m.def("read_full_annotations", &ReadFullAnnotations, py::arg("path"),
-        py::call_guard<py::gil_scoped_release>(), "Scan2CAD full_annotations.json.");
-  m.def("read_s2c_scene", &ReadS2cScene, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
-        "One S2C-Completion per-scene JSON.");
-  m.def("read_scan_annotations", &ReadScanAnnotations, py::arg("path"),
-        py::call_guard<py::gil_scoped_release>(),
-        "A full_annotations.json, one S2C-Completion per-scene file, or a folder of them.");
-  m.def("write_full_annotations", &WriteFullAnnotations, py::arg("path"), py::arg("scans"));
-  m.def("read_cad_appearances", &ReadCadAppearances, py::arg("path"),
-        "cad_appearances.json: {scan: {'catid_id': count}}.");
+  m.def(
+      "read_full_annotations", [](const Path& p) { return ReadFullAnnotations(p); },
+      py::arg("path"), py::call_guard<py::gil_scoped_release>(), "Scan2CAD full_annotations.json.");
+  m.def(
+      "read_s2c_scene", [](const Path& p) { return ReadS2cScene(p); }, py::arg("path"),
+      py::call_guard<py::gil_scoped_release>(), "One S2C-Completion per-scene JSON.");
+  m.def(
+      "read_scan_annotations", [](const Path& p) { return ReadScanAnnotations(p); },
+      py::arg("path"), py::call_guard<py::gil_scoped_release>(),
+      "A full_annotations.json, one S2C-Completion per-scene file, or a folder of them.");
+  m.def(
+      "write_full_annotations",
+      [](const Path& p, const std::vector<ScanAnnotation>& scans) {
+        WriteFullAnnotations(p, scans);
+      },
+      py::arg("path"), py::arg("scans"));
+  m.def(
+      "read_cad_appearances", [](const Path& p) { return ReadCadAppearances(p); }, py::arg("path"),
+      "cad_appearances.json: {scan: {'catid_id': count}}.");
   m.def("appearances_from_annotations", &AppearancesFromAnnotations, py::arg("scans"));
   m.def("benchmark_pose_in_scan", &BenchmarkPoseInScan, py::arg("world_from_scan"),
         py::arg("model"),
@@ -215,15 +224,20 @@ void BindPredictions(py::module_& m) {
       .def("__repr__", [](const PredictionRow& r) {
         return "PredictionRow(" + r.catid_cad + "_" + r.id_cad + ", " + r.pose.ToString() + ")";
       });
-  m.def("read_prediction_csv", &ReadPredictionCsv, py::arg("path"),
-        "A prediction CSV read strictly (as caoa eval --strict reads a row): header left out.");
-  m.def("read_prediction_rows", &ReadPredictionRows, py::arg("path"),
-        "Every row as the public evaluator reads it (header rows and unscorable rows included, "
-        "flagged by .header and .error).");
-  m.def("read_prediction_folder", &ReadPredictionFolder, py::arg("dir"),
-        "{scan id: rows} of every <scan>.csv of a folder (read_prediction_rows).");
-  m.def("write_prediction_csv", &WritePredictionCsv, py::arg("path"), py::arg("rows"),
-        "Header row, then the rows; written atomically.");
+  m.def(
+      "read_prediction_csv", [](const Path& p) { return ReadPredictionCsv(p); }, py::arg("path"),
+      "A prediction CSV read strictly (as caoa eval --strict reads a row): header left out.");
+  m.def(
+      "read_prediction_rows", [](const Path& p) { return ReadPredictionRows(p); }, py::arg("path"),
+      "Every row as the public evaluator reads it (header rows and unscorable rows included, "
+      "flagged by .header and .error).");
+  m.def(
+      "read_prediction_folder", [](const Path& p) { return ReadPredictionFolder(p); },
+      py::arg("dir"), "{scan id: rows} of every <scan>.csv of a folder (read_prediction_rows).");
+  m.def(
+      "write_prediction_csv",
+      [](const Path& p, const std::vector<PredictionRow>& rows) { WritePredictionCsv(p, rows); },
+      py::arg("path"), py::arg("rows"), "Header row, then the rows; written atomically.");
   m.def(
       "prediction_array",
       [](const std::vector<PredictionRow>& rows) {

@@ -196,19 +196,18 @@ void BindPipeline(py::module_& m) {
         "The shipped weights: $CAOA_MODELS when set, else the source tree's models/caoa.");
   m.def(
       "align",
-      [](const py::object& scans, const std::string& library, const std::string& out,
-         py::kwargs kwargs) {
+      [](const py::object& scans, const Path& library, const Path& out, py::kwargs kwargs) {
         AlignKwargs options = ReadAlignKwargs(kwargs);
         std::vector<std::string> arguments;
-        if (py::isinstance<py::str>(scans)) {
-          arguments.push_back(scans.cast<std::string>());
+        if (py::isinstance<py::str>(scans) || py::hasattr(scans, "__fspath__")) {
+          arguments.push_back(scans.cast<Path>());
         } else {
-          arguments = scans.cast<std::vector<std::string>>();
+          for (const Path& path : scans.cast<std::vector<Path>>()) arguments.push_back(path);
         }
         AlignJobOptions& job = options.job;
         job.library = library;
         job.out_dir = out;
-        if (job.aligner.cache_dir.empty() && !out.empty()) {
+        if (job.aligner.cache_dir.empty() && !out.value.empty()) {
           job.aligner.cache_dir = JoinPaths(out, "cache");
         }
         std::vector<SceneAlignment> alignments;

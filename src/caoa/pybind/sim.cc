@@ -11,7 +11,7 @@ namespace python {
 void BindSim(py::module_& m) {
   m.def(
       "simulate_world",
-      [](const std::string& out, py::kwargs kwargs) {
+      [](const Path& out, py::kwargs kwargs) {
         WorldChoice choice;
         choice.out_dir = out;
         SimulateJobOptions options;
@@ -54,7 +54,7 @@ void BindSim(py::module_& m) {
         result["finalized"] = report.finalized;
         result["scans"] = report.scans;
         result["statistics"] = report.statistics;
-        result["dir"] = out;
+        result["dir"] = out.value;
         return result;
       },
       py::arg("out"),
