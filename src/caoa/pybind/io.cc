@@ -191,6 +191,7 @@ void BindScan2Cad(py::module_& m) {
       py::arg("path"), py::arg("scans"));
   m.def(
       "read_cad_appearances", [](const Path& p) { return ReadCadAppearances(p); }, py::arg("path"),
+      py::call_guard<py::gil_scoped_release>(),
       "cad_appearances.json: {scan: {'catid_id': count}}.");
   m.def("appearances_from_annotations", &AppearancesFromAnnotations, py::arg("scans"));
   m.def("benchmark_pose_in_scan", &BenchmarkPoseInScan, py::arg("world_from_scan"),
@@ -226,14 +227,17 @@ void BindPredictions(py::module_& m) {
       });
   m.def(
       "read_prediction_csv", [](const Path& p) { return ReadPredictionCsv(p); }, py::arg("path"),
+      py::call_guard<py::gil_scoped_release>(),
       "A prediction CSV read strictly (as caoa eval --strict reads a row): header left out.");
   m.def(
       "read_prediction_rows", [](const Path& p) { return ReadPredictionRows(p); }, py::arg("path"),
+      py::call_guard<py::gil_scoped_release>(),
       "Every row as the public evaluator reads it (header rows and unscorable rows included, "
       "flagged by .header and .error).");
   m.def(
       "read_prediction_folder", [](const Path& p) { return ReadPredictionFolder(p); },
-      py::arg("dir"), "{scan id: rows} of every <scan>.csv of a folder (read_prediction_rows).");
+      py::arg("dir"), py::call_guard<py::gil_scoped_release>(),
+      "{scan id: rows} of every <scan>.csv of a folder (read_prediction_rows).");
   m.def(
       "write_prediction_csv",
       [](const Path& p, const std::vector<PredictionRow>& rows) { WritePredictionCsv(p, rows); },
