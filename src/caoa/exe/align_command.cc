@@ -11,6 +11,7 @@
 #include "caoa/pipeline/box_check_job.h"
 #include "caoa/pipeline/demo.h"
 #include "caoa/pipeline/scan_benchmark.h"
+#include "caoa/pipeline/scan_statistics.h"
 #include "caoa/pipeline/segmenter_masks.h"
 #include "caoa/pipeline/shipped_models.h"
 #include "caoa/sim/demo_world.h"
@@ -229,6 +230,39 @@ int RunBenchmarkScan(int argc, char** argv) {
               report.ground_truth_aligned);
   std::printf("wrote %s, %s, %s\n", report.table_path.c_str(), report.json_path.c_str(),
               report.render_path.c_str());
+  return 0;
+}
+
+int RunScanStats(int argc, char** argv) {
+  ScanStatisticsOptions options;
+  bool quiet = false;
+  CLI::App app(
+      "How scans look beside their annotated CAD models: observed share of each posed CAD "
+      "surface, GT mask distances and leakage, vertex density, segment sizes, unannotated "
+      "context; with --reference, the table beside another scan set",
+      "caoa scan-stats");
+  app.add_option("--scans", options.scans, "scene folders (ScanNet layout, with aggregation)")
+      ->required();
+  app.add_option("--annotations", options.annotations,
+                 "S2C-Completion per-scene JSON, a folder of them, or full_annotations.json")
+      ->required();
+  app.add_option("--library", options.library, "CAD library root (ShapeNet layout)")->required();
+  app.add_option("--out", options.out_dir, "output folder (statistics.json, statistics.md)")
+      ->required();
+  app.add_option("--label", options.label, "name of this scan set in the table");
+  app.add_option("--reference", options.reference,
+                 "statistics.json of another scan set to compare with (e.g. the real scan)");
+  app.add_option("--samples-per-m2", options.samples_per_m2, "CAD surface samples per m^2");
+  app.add_option("--leak-distance", options.leak_distance_m,
+                 "mask vertices farther than this (m) from their CAD are off-CAD");
+  app.add_option("--context", options.context_m, "context grown on every box side length (m)");
+  app.add_option("--seed", options.seed, "surface sampling seed");
+  app.add_flag("--quiet", quiet, "no progress output");
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (quiet) Progress::SetEnabled(false);
+  const ScanStatisticsReport report = RunScanStatisticsJob(options);
+  std::printf("%s\nwrote %s, %s\n", ReadFileToString(report.markdown_path).c_str(),
+              report.json_path.c_str(), report.markdown_path.c_str());
   return 0;
 }
 

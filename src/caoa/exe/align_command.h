@@ -9,5 +9,6 @@ int RunDemo(int argc, char** argv);
 int RunBenchmarkCommand(int argc, char** argv);
 int RunEvalBoxes(int argc, char** argv);
 int RunBenchmarkScan(int argc, char** argv);
+int RunScanStats(int argc, char** argv);  // caoa scan-stats
 
 }  // namespace caoa

@@ -100,6 +100,54 @@ const char* PredictionRuleName(PredictionRule rule) {
 
 int ScanBenchmarkScore::Aligned() const { return benchmark.Aligned(); }
 
+TruthInstances FindTruthInstances(const ScanNetScene& scene, const ScanAnnotation& annotation,
+                                  CadPool& library) {
+  const size_t num_models = annotation.aligned_models.size();
+  TruthInstances truth;
+  std::vector<int>& instance_of_model = truth.instance_of_model;
+  std::vector<TruthInstanceRule>& instance_rule = truth.rule;
+  std::vector<bool>& ambiguous = truth.ambiguous;
+  instance_of_model.assign(num_models, -1);
+  instance_rule.assign(num_models, TruthInstanceRule::kNone);
+  ambiguous.assign(num_models, false);
+  std::set<int> taken_instances;
+  bool any_without_id = false;
+  for (size_t m = 0; m < num_models; ++m) {
+    const ScanInstance* instance =
+        scene.instances.FindByNostuffIndex(annotation.aligned_models[m].scannet_instance_id);
+    if (instance == nullptr) {
+      any_without_id = true;
+      continue;
+    }
+    instance_of_model[m] = static_cast<int>(instance - scene.instances.instances.data());
+    instance_rule[m] = TruthInstanceRule::kInstanceId;
+    taken_instances.insert(instance_of_model[m]);
+  }
+  if (any_without_id && !scene.instances.instances.empty()) {
+    std::vector<TriangleMesh> meshes(num_models);
+    for (size_t m = 0; m < num_models; ++m) {
+      const std::string key = annotation.aligned_models[m].Key();
+      if (!library.Contains(key)) continue;
+      if (const CadModel* model = library.Model(key)) meshes[m] = model->mesh;
+    }
+    const SceneAssociation association =
+        AssociateScene(scene, annotation, meshes, AssociationOptions());
+    for (size_t m = 0; m < num_models; ++m) {
+      const ModelAssociation& found = association.models[m];
+      if (instance_rule[m] != TruthInstanceRule::kNone || found.instance < 0 ||
+          found.status == AssociationStatus::kUnmatched || taken_instances.count(found.instance)) {
+        continue;
+      }
+      instance_of_model[m] = found.instance;
+      instance_rule[m] = TruthInstanceRule::kAssociation;
+      ambiguous[m] = found.status == AssociationStatus::kAmbiguous;
+      taken_instances.insert(found.instance);
+    }
+  }
+
+  return truth;
+}
+
 ScanBenchmarkScore ScoreScanBenchmark(const ScanNetScene& scene, const ScanAnnotation& annotation,
                                       const CadAppearances& appearances,
                                       const std::vector<PredictionRow>& rows,
@@ -146,46 +194,12 @@ ScanBenchmarkScore ScoreScanBenchmark(const ScanNetScene& scene, const ScanAnnot
     if (it != object_of_instance.end()) row_vertices[r] = Sorted(it->second->vertices);
   }
 
-  // Each annotated model's instance: its id, else the association (mesh mode where the library has
-  // the model).
+  // Each annotated model's instance: its id, else the association.
+  const TruthInstances truth = FindTruthInstances(scene, annotation, library);
   const size_t num_models = annotation.aligned_models.size();
-  std::vector<int> instance_of_model(num_models, -1);  // Index into scene.instances.instances.
-  std::vector<TruthInstanceRule> instance_rule(num_models, TruthInstanceRule::kNone);
-  std::vector<bool> ambiguous(num_models, false);
-  std::set<int> taken_instances;
-  bool any_without_id = false;
-  for (size_t m = 0; m < num_models; ++m) {
-    const ScanInstance* instance =
-        scene.instances.FindByNostuffIndex(annotation.aligned_models[m].scannet_instance_id);
-    if (instance == nullptr) {
-      any_without_id = true;
-      continue;
-    }
-    instance_of_model[m] = static_cast<int>(instance - scene.instances.instances.data());
-    instance_rule[m] = TruthInstanceRule::kInstanceId;
-    taken_instances.insert(instance_of_model[m]);
-  }
-  if (any_without_id && !scene.instances.instances.empty()) {
-    std::vector<TriangleMesh> meshes(num_models);
-    for (size_t m = 0; m < num_models; ++m) {
-      const std::string key = annotation.aligned_models[m].Key();
-      if (!library.Contains(key)) continue;
-      if (const CadModel* model = library.Model(key)) meshes[m] = model->mesh;
-    }
-    const SceneAssociation association =
-        AssociateScene(scene, annotation, meshes, AssociationOptions());
-    for (size_t m = 0; m < num_models; ++m) {
-      const ModelAssociation& found = association.models[m];
-      if (instance_rule[m] != TruthInstanceRule::kNone || found.instance < 0 ||
-          found.status == AssociationStatus::kUnmatched || taken_instances.count(found.instance)) {
-        continue;
-      }
-      instance_of_model[m] = found.instance;
-      instance_rule[m] = TruthInstanceRule::kAssociation;
-      ambiguous[m] = found.status == AssociationStatus::kAmbiguous;
-      taken_instances.insert(found.instance);
-    }
-  }
+  const std::vector<int>& instance_of_model = truth.instance_of_model;
+  const std::vector<TruthInstanceRule>& instance_rule = truth.rule;
+  const std::vector<bool>& ambiguous = truth.ambiguous;
 
   const std::vector<PredictionRow> truth_rows = GroundTruthAsPredictions(annotation);
   std::vector<int> row_owner(data.size(), -1);

@@ -37,6 +37,18 @@ enum class TruthInstanceRule {
 };
 const char* TruthInstanceRuleName(TruthInstanceRule rule);  // "none", "id", "association".
 
+// Each annotated model's ScanNet instance: its scannet_instance_id (segGroups without wall and
+// floor, the data README's rule), else, for models without an id, the instance that
+// dataset/association.h finds for the model's posed mesh (where `library` has it), never an
+// instance taken already.
+struct TruthInstances {
+  std::vector<int> instance_of_model;  // Per model: index into scene.instances.instances, -1 none.
+  std::vector<TruthInstanceRule> rule;
+  std::vector<bool> ambiguous;  // kAssociation: matched, but not clearly.
+};
+TruthInstances FindTruthInstances(const ScanNetScene& scene, const ScanAnnotation& annotation,
+                                  CadPool& library);
+
 // How the prediction shown for an annotated model was chosen.
 enum class PredictionRule {
   kNone,       // No prediction of the scan could be tied to it.
