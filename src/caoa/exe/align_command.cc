@@ -190,7 +190,7 @@ int RunBenchmarkScan(int argc, char** argv) {
   ScanBenchmarkOptions options;
   options.models_dir = DefaultModelsDir();
   options.segmenter = DefaultSegmenterPath();
-  std::string masks = "gt", cache_dir;
+  std::string masks = "gt", method = "caoa", cache_dir;
   bool no_refine = false, no_count_assignment = false, quiet = false;
   CLI::App app(
       "Align one annotated scan, score it with the Scan2CAD benchmark against its annotation and "
@@ -207,6 +207,7 @@ int RunBenchmarkScan(int argc, char** argv) {
                  "full_annotations.json or a folder of S2C files); default: open retrieval");
   app.add_option("--masks", masks, "gt (the aggregation) | segmenter (the built-in one)");
   app.add_option("--segmenter", options.segmenter, "--masks segmenter: the model");
+  app.add_option("--method", method, "caoa | fpfh | shot (the classical baselines)");
   app.add_option("--models", options.models_dir, "weights folder (default: the shipped models)");
   app.add_option("--out", options.out_dir, "output folder")->required();
   app.add_flag("--no-refine", no_refine, "OCAM's pose without the upright heading refinement");
@@ -221,6 +222,7 @@ int RunBenchmarkScan(int argc, char** argv) {
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   if (quiet) Progress::SetEnabled(false);
   options.masks = ParseScanBenchmarkMasks(masks);
+  options.aligner.method = ParseAlignMethod(method);
   options.aligner.refine_pose = !no_refine;
   options.aligner.respect_candidate_counts = !no_count_assignment;
   options.aligner.cache_dir = cache_dir;

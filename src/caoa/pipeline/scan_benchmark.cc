@@ -466,6 +466,9 @@ ScanBenchmarkReport RunScanBenchmarkJob(const ScanBenchmarkOptions& options) {
   ScanBenchmarkReport report;
   report.title = scene.scene_id + ", " + mask_name + ", " +
                  (candidates.empty() ? "open retrieval" : "retrieval within cad_appearances");
+  if (options.aligner.method != AlignMethod::kCaoa) {
+    report.title += StrCat(", ", AlignMethodName(options.aligner.method));
+  }
   CreateDirectories(options.out_dir);
   AlignerOptions aligner_options = options.aligner;
   if (aligner_options.cache_dir.empty()) {
