@@ -15,7 +15,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-ALL_TARGETS=(ply scannet prediction_csv instance_masks cad_library scan2cad obj json vox)
+ALL_TARGETS=(ply scannet prediction_csv instance_masks cad_library scan2cad obj json vox npy)
 BUILD_DIR="${CAOA_FUZZ_BUILD_DIR:-build-fuzz}"
 JOBS="${CAOA_JOBS:-1}"
 

@@ -13,6 +13,7 @@
 
 #include "caoa/io/instance_masks.h"
 #include "caoa/io/json.h"
+#include "caoa/io/npy.h"
 #include "caoa/io/obj.h"
 #include "caoa/io/ply.h"
 #include "caoa/io/prediction_csv.h"
@@ -42,6 +43,7 @@ const std::vector<CorpusReader>& CorpusReaders() {
       {"ply_point_cloud", [](const std::string& p) { ReadPlyPointCloud(p); }},
       {"obj", [](const std::string& p) { ReadObj(p); }},
       {"vox", [](const std::string& p) { ReadVox(p); }},
+      {"npy", [](const std::string& p) { ReadNpy(p); }},
       {"json", [](const std::string& p) { ReadJsonFile(p); }},
       {"scan2cad_annotations", [](const std::string& p) { ReadFullAnnotations(p); }},
       {"s2c_scene", [](const std::string& p) { ReadS2cScene(p); }},

@@ -27,8 +27,8 @@ namespace {
 
 // Raw labels of structure: neither an annotated object nor clutter.
 bool IsStructureLabel(const std::string& label) {
-  static const std::set<std::string> kStructure = {"wall", "floor", "ceiling", "floor /other room",
-                                                   "wall /other room", "ceiling /other room"};
+  static const std::set<std::string> kStructure = {
+      "wall", "floor", "ceiling", "floor /other room", "wall /other room", "ceiling /other room"};
   return kStructure.count(ToLower(label)) > 0;
 }
 
@@ -156,17 +156,17 @@ ScanStatistics MeasureOneScan(const std::string& scan_dir, const ScanAnnotation&
       TransformMesh(scan_from_cad, &posed);
       row.has_mesh = true;
       row.surface_m2 = posed.SurfaceArea();
-      const size_t count = static_cast<size_t>(std::clamp(
-          row.surface_m2 * options.samples_per_m2, 500.0,
-          static_cast<double>(options.max_samples_per_model)));
+      const size_t count =
+          static_cast<size_t>(std::clamp(row.surface_m2 * options.samples_per_m2, 500.0,
+                                         static_cast<double>(options.max_samples_per_model)));
       Rng rng(DeriveSeed(options.seed, scene.scene_id, static_cast<uint64_t>(m)));
       const Points samples = SampleSurfaceUniform(posed, count, &rng);
       std::vector<float> to_scan;
       scan_tree.NearestAll(samples, nullptr, &to_scan);
       for (size_t t = 0; t < options.observed_tolerances_m.size(); ++t) {
         const double squared = options.observed_tolerances_m[t] * options.observed_tolerances_m[t];
-        const size_t seen = static_cast<size_t>(std::count_if(
-            to_scan.begin(), to_scan.end(), [&](float d) { return d <= squared; }));
+        const size_t seen = static_cast<size_t>(
+            std::count_if(to_scan.begin(), to_scan.end(), [&](float d) { return d <= squared; }));
         row.observed_share[t] = static_cast<double>(seen) / static_cast<double>(samples.size());
       }
       if (!mask.empty()) {
@@ -200,8 +200,7 @@ ScanStatistics MeasureOneScan(const std::string& scan_dir, const ScanAnnotation&
     one.models_with_mesh += row.has_mesh ? 1 : 0;
     result.models.push_back(row);
   }
-  one.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  one.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.scans.push_back(one);
   return result;
 }
@@ -233,8 +232,9 @@ void ScanStatisticsOptions::Check() const {
   for (const std::string& scan : scans) {
     CAOA_CHECK_INPUT(DirectoryExists(scan), scan, "not a scan folder");
   }
-  CAOA_CHECK_INPUT(!annotations.empty() && (FileExists(annotations) || DirectoryExists(annotations)),
-                   annotations.empty() ? "--annotations" : annotations, "missing annotations");
+  CAOA_CHECK_INPUT(
+      !annotations.empty() && (FileExists(annotations) || DirectoryExists(annotations)),
+      annotations.empty() ? "--annotations" : annotations, "missing annotations");
   CAOA_CHECK_INPUT(!library.empty() && DirectoryExists(library),
                    library.empty() ? "--library" : library, "not a CAD library folder");
   CAOA_CHECK_INPUT(!out_dir.empty(), "--out", "no output folder");
@@ -259,8 +259,7 @@ ScanStatistics MeasureScanStatistics(const ScanStatisticsOptions& options) {
   for (const std::string& scan_dir : options.scans) {
     const std::string scan_id = Basename(scan_dir);
     try {
-      const ScanAnnotation annotation =
-          FindAnnotation(annotations, options.annotations, scan_id);
+      const ScanAnnotation annotation = FindAnnotation(annotations, options.annotations, scan_id);
       ScanStatistics one = MeasureOneScan(scan_dir, annotation, library, options);
       all.scans.insert(all.scans.end(), one.scans.begin(), one.scans.end());
       all.models.insert(all.models.end(), one.models.begin(), one.models.end());
@@ -331,21 +330,21 @@ Json ScanStatisticsJson(const ScanStatistics& statistics, const ScanStatisticsOp
                                            : -1.0);
     unmodelled_diagonal.insert(unmodelled_diagonal.end(), s.unmodelled_diagonal_m.begin(),
                                s.unmodelled_diagonal_m.end());
-    scans.push_back({{"scan", s.scan_id},
-                     {"vertices", s.vertices},
-                     {"surface_m2", s.surface_m2},
-                     {"vertices_per_m2", s.vertices_per_m2},
-                     {"mean_vertex_spacing_m", s.mean_vertex_spacing_m},
-                     {"segments", s.segments},
-                     {"segment_vertices_median",
-                      Quantile(std::vector<double>(s.segment_sizes.begin(), s.segment_sizes.end()),
-                               0.5)},
-                     {"instances", s.instances},
-                     {"annotated_models", s.annotated_models},
-                     {"models_with_mask", s.models_with_mask},
-                     {"models_with_mesh", s.models_with_mesh},
-                     {"unmodelled_instances", s.unmodelled_instances},
-                     {"seconds", s.seconds}});
+    scans.push_back(
+        {{"scan", s.scan_id},
+         {"vertices", s.vertices},
+         {"surface_m2", s.surface_m2},
+         {"vertices_per_m2", s.vertices_per_m2},
+         {"mean_vertex_spacing_m", s.mean_vertex_spacing_m},
+         {"segments", s.segments},
+         {"segment_vertices_median",
+          Quantile(std::vector<double>(s.segment_sizes.begin(), s.segment_sizes.end()), 0.5)},
+         {"instances", s.instances},
+         {"annotated_models", s.annotated_models},
+         {"models_with_mask", s.models_with_mask},
+         {"models_with_mesh", s.models_with_mesh},
+         {"unmodelled_instances", s.unmodelled_instances},
+         {"seconds", s.seconds}});
   }
 
   Json summary;
@@ -381,17 +380,17 @@ std::string ScanStatisticsMarkdown(const Json& statistics, const Json* reference
     md += StrCat(" beside `", reference->value("label", std::string("reference")), "` (",
                  reference->at("summary").value("scans", 0), " scan(s))");
   }
-  md += ". Median over models (per-scan quantities: over scans; segment sizes: over segments), "
-        "90th percentile in brackets.\n\n";
-  md += reference != nullptr
-            ? StrCat("| statistic | ", label, " | ",
-                     reference->value("label", std::string("reference")),
-                     " | ratio | within 25% |\n|---|---:|---:|---:|:---:|\n")
-            : StrCat("| statistic | ", label, " |\n|---|---:|\n");
+  md +=
+      ". Median over models (per-scan quantities: over scans; segment sizes: over segments), "
+      "90th percentile in brackets.\n\n";
+  md += reference != nullptr ? StrCat("| statistic | ", label, " | ",
+                                      reference->value("label", std::string("reference")),
+                                      " | ratio | within 25% |\n|---|---:|---:|---:|:---:|\n")
+                             : StrCat("| statistic | ", label, " |\n|---|---:|\n");
   auto cell = [](const Json& d) {
     if (d.value("count", 0) == 0) return std::string("-");
-    return StrCat(Fixed(d.at("median").get<double>(), 3), " (",
-                  Fixed(d.at("p90").get<double>(), 3), ")");
+    return StrCat(Fixed(d.at("median").get<double>(), 3), " (", Fixed(d.at("p90").get<double>(), 3),
+                  ")");
   };
   for (const auto& [name, distribution] : summary.items()) {
     if (!distribution.is_object()) continue;
@@ -404,11 +403,11 @@ std::string ScanStatisticsMarkdown(const Json& statistics, const Json* reference
         const double b = ref_summary.at(name).at("median").get<double>();
         const bool both_zero = std::abs(a) < 1e-12 && std::abs(b) < 1e-12;
         const double ratio = std::abs(b) > 1e-12 ? a / b : (both_zero ? 1.0 : 0.0);
-        md += StrCat(" ", cell(ref_summary.at(name)), " | ",
-                     std::abs(b) > 1e-12 || both_zero ? Fixed(ratio, 2) : "-", " | ",
-                     both_zero || (std::abs(b) > 1e-12 && std::abs(ratio - 1.0) <= 0.25) ? "yes"
-                                                                                           : "no",
-                     " |");
+        md += StrCat(
+            " ", cell(ref_summary.at(name)), " | ",
+            std::abs(b) > 1e-12 || both_zero ? Fixed(ratio, 2) : "-", " | ",
+            both_zero || (std::abs(b) > 1e-12 && std::abs(ratio - 1.0) <= 0.25) ? "yes" : "no",
+            " |");
       } else {
         md += " - | - | - |";
       }
@@ -421,9 +420,9 @@ std::string ScanStatisticsMarkdown(const Json& statistics, const Json* reference
 ScanStatisticsReport RunScanStatisticsJob(const ScanStatisticsOptions& options) {
   ScanStatisticsReport report;
   report.statistics = MeasureScanStatistics(options);
-  CAOA_CHECK_INPUT(!report.statistics.scans.empty(), options.scans.front(),
-                   "no scan could be measured (" << report.statistics.skipped.size()
-                                                 << " skipped)");
+  CAOA_CHECK_INPUT(
+      !report.statistics.scans.empty(), options.scans.front(),
+      "no scan could be measured (" << report.statistics.skipped.size() << " skipped)");
   const Json json = ScanStatisticsJson(report.statistics, options);
   Json reference;
   if (!options.reference.empty()) reference = ReadJsonFile(options.reference);

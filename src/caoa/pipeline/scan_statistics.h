@@ -37,14 +37,14 @@ struct ScanStatisticsOptions {
   std::string annotations;
   std::string library;  // CAD library root (ShapeNet layout) with the annotated models.
   std::string out_dir;
-  std::string label = "scans";  // Names the column of the table ("real", "twin", ...).
-  std::string reference;        // Optional: a statistics.json written by this job before.
+  std::string label = "scans";      // Names the column of the table ("real", "twin", ...).
+  std::string reference;            // Optional: a statistics.json written by this job before.
   double samples_per_m2 = 20000.0;  // CAD surface samples per m^2 (7 mm apart).
   int max_samples_per_model = 200000;
   std::vector<double> observed_tolerances_m = {0.03, 0.05};
   double leak_distance_m = 0.05;
   double context_m = 1.0;
-  uint64_t seed = 1;  // Surface sampling.
+  uint64_t seed = 1;   // Surface sampling.
   void Check() const;  // Throws InputError naming the option or file.
 };
 
@@ -52,8 +52,8 @@ struct ScanStatisticsOptions {
 struct ModelStatistics {
   std::string scan_id;
   int model_index = 0;
-  std::string model;     // "catid_id".
-  std::string category;  // Benchmark class.
+  std::string model;      // "catid_id".
+  std::string category;   // Benchmark class.
   bool has_mesh = false;  // The library has the model (else only the context box is measured).
   double surface_m2 = 0.0;
   std::vector<double> observed_share;  // Per tolerance; -1 without mesh.
