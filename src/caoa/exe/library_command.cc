@@ -8,6 +8,8 @@
 
 #include "caoa/exe/commands.h"
 #include "caoa/io/cad_labels.h"
+#include "caoa/pipeline/cad_pool_index.h"
+#include "caoa/pipeline/shipped_models.h"
 #include "caoa/pipeline/vox_pool.h"
 #include "caoa/util/shard.h"
 
@@ -121,6 +123,23 @@ int RunLibraryMeshError(int argc, char** argv) {
   return 0;
 }
 
+int RunLibraryIndex(int argc, char** argv) {
+  CadPoolIndexOptions options;
+  options.models_dir = DefaultModelsDir();
+  CLI::App app(
+      "Hash, sample and embed every model of a CAD library once (retrieval descriptors, SEM "
+      "vectors, OCAM's CAD points) into <library>/caoa_index, which `caoa align` reads",
+      "caoa library index");
+  app.add_option("--library", options.library, "CAD library root (ShapeNet layout)")->required();
+  app.add_option("--models", options.models_dir, "weights folder (default: the shipped models)");
+  app.add_option("--threads", options.num_threads, "LibTorch threads (0 = all cores)");
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  const CadPoolIndexReport report = BuildCadPoolIndex(options);
+  std::printf("indexed %d models in %.1f s (%d unreadable) into %s\n", report.info.models,
+              report.info.build_seconds, report.unreadable, report.index_dir.c_str());
+  return 0;
+}
+
 int RunLibrary(int argc, char** argv) {
   // New kinds go into this table.
   static const std::vector<Command> kKinds = {
@@ -130,6 +149,7 @@ int RunLibrary(int argc, char** argv) {
        RunLibraryMeshError},
       {"label", "Symmetry labels and splits from Scan2CAD annotations into the caoa index",
        RunLibraryLabel},
+      {"index", "Embed every model once for `caoa align` (<library>/caoa_index)", RunLibraryIndex},
   };
   return RunSubcommand("library", kKinds, argc, argv);
 }

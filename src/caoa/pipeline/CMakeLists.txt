@@ -6,7 +6,8 @@ caoa_add_library(caoa_pipeline
           pose_refinement.cc box_eval.cc learning_curves.cc model_assignment.cc object_size.cc
           align_train_jobs.cc
           segment_job.cc shipped_models.cc segmenter_masks.cc demo.cc box_check_job.cc
-          scan_benchmark.cc scan_statistics.cc completion_pictures.cc dataset_pictures.cc
+          scan_benchmark.cc scan_statistics.cc cad_pool_index.cc completion_pictures.cc
+          dataset_pictures.cc
           vox_pool.cc
   DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_segment caoa_eval caoa_io
        caoa_nn caoa_vox_mesh)
@@ -35,3 +36,6 @@ caoa_add_test(caoa_vox_pool_test SOURCES vox_pool_test.cc DEPS caoa_pipeline)
 # `caoa scan-stats`: a scan beside its posed CAD models (tiny world; real scene0000_00 if present).
 caoa_add_test(caoa_scan_statistics_test SOURCES scan_statistics_test.cc DEPS caoa_pipeline
               caoa_tiny_world caoa_sim TIMEOUT 300)
+# `caoa library index`: the CAD pool index (a five-model library, the shipped weights).
+caoa_add_test(caoa_cad_pool_index_test SOURCES cad_pool_index_test.cc DEPS caoa_pipeline
+              TIMEOUT 300)

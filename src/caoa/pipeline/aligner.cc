@@ -13,6 +13,7 @@
 #include "caoa/baseline/classical.h"
 #include "caoa/capcm/model.h"
 #include "caoa/nn/runtime.h"
+#include "caoa/pipeline/cad_pool_index.h"
 #include "caoa/pipeline/model_assignment.h"
 #include "caoa/pipeline/object_size.h"
 #include "caoa/util/check.h"
@@ -20,6 +21,7 @@
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/parallel.h"
+#include "caoa/util/progress.h"
 #include "caoa/util/timer.h"
 
 namespace caoa {
@@ -78,20 +80,46 @@ ModelFiles AlignerOptions::FilesIn(const std::string& models_dir) const {
 
 namespace {
 
-// Library embeddings of one network, kept across scans and optionally on disk.
+// Library embeddings of one network, kept across scans and optionally on disk: the library's
+// index (cad_pool_index.h, read only) first, then the run's own cache (cache_dir).
 class LibraryEmbeddings {
  public:
-  LibraryEmbeddings(int dimension, std::string tag, std::string path)
-      : cache_(dimension, tag), path_(std::move(path)) {
+  LibraryEmbeddings(int dimension, std::string tag, std::string path, const std::string& index_path)
+      : cache_(dimension, tag), index_(dimension, tag), path_(std::move(path)) {
     // A corrupt cache is only a lost speed-up: warn and start empty.
     try {
       cache_ = EmbeddingCache::LoadIfMatching(path_, dimension, tag);
     } catch (const Error& error) {
       LOG(WARNING) << "ignoring the embedding cache: " << error.what();
     }
+    if (index_path.empty() || !FileExists(index_path)) return;
+    try {
+      index_ = EmbeddingCache::LoadIfMatching(index_path, dimension, tag);
+      if (index_.size() == 0) {
+        LOG(WARNING) << index_path << " was built with other weights; the models this run needs "
+                     << "are embedded again (rebuild the index with `caoa library index`)";
+      }
+    } catch (const Error& error) {
+      LOG(WARNING) << "ignoring the library index's embeddings: " << error.what();
+    }
   }
-  EmbeddingCache& cache() { return cache_; }
-  void MarkChanged() { changed_ = true; }
+  bool Contains(const std::string& key) const {
+    return index_.Contains(key) || cache_.Contains(key);
+  }
+  const std::vector<float>* Find(const std::string& key) const {
+    const std::vector<float>* found = index_.Find(key);
+    return found != nullptr ? found : cache_.Find(key);
+  }
+  void Put(const std::string& key, const std::vector<float>& embedding) {
+    cache_.Put(key, embedding);
+    changed_ = true;
+  }
+  // Every embedding, the index's and the run's (WriteLibraryIndex).
+  EmbeddingCache Merged() const {
+    EmbeddingCache merged = index_;
+    for (const auto& [key, embedding] : cache_.entries()) merged.Put(key, embedding);
+    return merged;
+  }
   void Save() {
     if (path_.empty() || !changed_) return;
     CreateDirectories(Dirname(path_));
@@ -100,7 +128,7 @@ class LibraryEmbeddings {
   }
 
  private:
-  EmbeddingCache cache_;
+  EmbeddingCache cache_, index_;
   std::string path_;
   bool changed_ = false;
 };
@@ -181,15 +209,78 @@ struct SceneAligner::Impl {
     };
     // The tags name the weights and the key scheme (CacheKey), so that caches of other weights
     // or of the old scheme (model key alone) start afresh.
+    const std::string index_dir = CadPoolIndexDir(library.root());
     retrieval_embeddings = std::make_unique<LibraryEmbeddings>(
-        retrieval->options().embedding_dim,
-        "retrieval:" + retrieval->Fingerprint() + kCacheKeyScheme,
-        cache_path("retrieval_embeddings.bin"));
+        retrieval->options().embedding_dim, RetrievalTag(), cache_path("retrieval_embeddings.bin"),
+        JoinPaths(index_dir, "retrieval_embeddings.bin"));
     if (sem) {
       sem_embeddings = std::make_unique<LibraryEmbeddings>(
-          sem->options().embedding_dim, "sem:" + sem->Fingerprint() + kCacheKeyScheme,
-          cache_path("sem_embeddings.bin"));
+          sem->options().embedding_dim, SemTag(), cache_path("sem_embeddings.bin"),
+          JoinPaths(index_dir, "sem_embeddings.bin"));
     }
+  }
+
+  std::string RetrievalTag() const {
+    return "retrieval:" + retrieval->Fingerprint() + kCacheKeyScheme;
+  }
+  std::string SemTag() const { return sem ? "sem:" + sem->Fingerprint() + kCacheKeyScheme : ""; }
+
+  // Every model of the library: mesh hash, surface points, retrieval descriptor and SEM vector,
+  // written to `index_dir` (cad_pool_index.h; index.json is the caller's).
+  CadPoolIndexInfo WriteLibraryIndex(const std::string& index_dir, int* unreadable) {
+    const std::vector<std::string> keys = library.KeysOfSynsets({"*"});
+    std::vector<int> counts = {options.cad_points};
+    if (sem && sem->options().num_points != options.cad_points) {
+      counts.push_back(sem->options().num_points);
+    }
+    std::map<std::string, IndexedMeshFile> mesh_files;
+    std::map<int, std::map<std::string, Points>> points;
+    std::vector<std::string> usable;
+    int left_out = 0;
+    Progress progress("pool index: hash, sample", keys.size());
+    for (const std::string& key : keys) {
+      const std::string& hash = library.MeshHash(key);
+      bool ok = !hash.empty();
+      for (const int count : counts) {
+        ok = ok && library.SurfacePoints(key, count) != nullptr;
+      }
+      if (ok) {
+        IndexedMeshFile file = StatMeshFile(library.Entry(key).obj_path);
+        file.sha256 = hash;
+        mesh_files[key] = file;
+        for (const int count : counts) points[count][key] = *library.SurfacePoints(key, count);
+        usable.push_back(key);
+      } else {
+        ++left_out;
+      }
+      library.ReleaseModel(key);  // Keep only the samples: the pool's meshes do not all fit.
+      progress.Advance();
+    }
+    progress.Finish();
+    EmbedPool(&usable);
+    if (sem) {
+      Progress sem_progress("pool index: SEM vectors", usable.size());
+      for (const std::string& key : usable) {
+        SemVector(key);
+        sem_progress.Advance();
+      }
+      sem_progress.Finish();
+    }
+    CreateDirectories(index_dir);
+    WriteIndexedMeshFiles(index_dir, mesh_files);
+    for (const auto& [count, model_points] : points) {
+      IndexedPoints::Write(JoinPaths(index_dir, StrCat("points_", count, ".bin")), count,
+                           model_points);
+    }
+    retrieval_embeddings->Merged().Save(JoinPaths(index_dir, "retrieval_embeddings.bin"));
+    if (sem) sem_embeddings->Merged().Save(JoinPaths(index_dir, "sem_embeddings.bin"));
+    CadPoolIndexInfo info;
+    info.models = static_cast<int>(usable.size());
+    info.point_counts = counts;
+    info.retrieval_tag = RetrievalTag();
+    info.sem_tag = SemTag();
+    if (unreadable != nullptr) *unreadable = left_out;
+    return info;
   }
 
   // The key of a model's embeddings in the caches: its model key and the SHA-256 of its mesh file
@@ -200,14 +291,13 @@ struct SceneAligner::Impl {
   }
 
   // Descriptors of the pool's models that are not cached yet; models that cannot be read are
-  // dropped from the pool.
+  // dropped from the pool. Many missing models (no or a stale library index) show progress.
   void EmbedPool(std::vector<std::string>* pool) {
-    EmbeddingCache& cache = retrieval_embeddings->cache();
     std::vector<std::string> missing, usable;
     for (const std::string& key : *pool) {
       const std::string cache_key = CacheKey(key);
       if (cache_key.empty()) continue;
-      if (cache.Contains(cache_key)) {
+      if (retrieval_embeddings->Contains(cache_key)) {
         usable.push_back(key);
       } else if (library.SurfacePoints(key, options.cad_points) != nullptr) {
         missing.push_back(key);
@@ -215,6 +305,15 @@ struct SceneAligner::Impl {
       }
     }
     constexpr size_t kBatch = 64;
+    std::unique_ptr<Progress> progress;
+    if (missing.size() > kBatch) {
+      LOG(WARNING) << missing.size() << " models of " << library.root()
+                   << " have no retrieval descriptor in its index"
+                   << (library.index_info() == nullptr ? " (it has none)" : " (stale entries)")
+                   << ": embedding them now; `caoa library index --library " << library.root()
+                   << "` stores them once";
+      progress = std::make_unique<Progress>("embedding library models", missing.size());
+    }
     for (size_t start = 0; start < missing.size(); start += kBatch) {
       const size_t end = std::min(missing.size(), start + kBatch);
       std::vector<Points> sets;
@@ -222,23 +321,23 @@ struct SceneAligner::Impl {
         sets.push_back(*library.SurfacePoints(missing[i], options.cad_points));
       }
       const auto embeddings = retrieval->EmbedBatch(sets);
-      for (size_t i = start; i < end; ++i) cache.Put(CacheKey(missing[i]), embeddings[i - start]);
-      retrieval_embeddings->MarkChanged();
+      for (size_t i = start; i < end; ++i) {
+        retrieval_embeddings->Put(CacheKey(missing[i]), embeddings[i - start]);
+      }
+      if (progress) progress->Advance(end - start);
     }
     *pool = std::move(usable);
   }
 
   const std::vector<float>& SemVector(const std::string& key) {
-    EmbeddingCache& cache = sem_embeddings->cache();
     const std::string cache_key = CacheKey(key);
     CAOA_CHECK(!cache_key.empty()) << "CAD model " << key << " unreadable";
-    if (!cache.Contains(cache_key)) {
+    if (!sem_embeddings->Contains(cache_key)) {
       const Points* points = library.SurfacePoints(key, sem->options().num_points);
       CAOA_CHECK(points != nullptr) << "CAD model " << key << " unreadable";
-      cache.Put(cache_key, sem->Embed(*points));
-      sem_embeddings->MarkChanged();
+      sem_embeddings->Put(cache_key, sem->Embed(*points));
     }
-    return *cache.Find(cache_key);
+    return *sem_embeddings->Find(cache_key);
   }
 
   // The synsets an object may take: its candidate synsets or, for an object with a category
@@ -373,9 +472,9 @@ struct SceneAligner::Impl {
     for (PoseCandidate& candidate : *candidates) {
       const CadModel* model = library.Model(candidate.key);
       const std::string reason =
-          model == nullptr ? std::string()
-                           : ImplausibleSizeReason(model->synset, model->bbox_half_extent,
-                                                   candidate.pose.scale);
+          model == nullptr
+              ? std::string()
+              : ImplausibleSizeReason(model->synset, model->bbox_half_extent, candidate.pose.scale);
       if (reason.empty()) {
         plausible.push_back(std::move(candidate));
       } else {
@@ -384,10 +483,9 @@ struct SceneAligner::Impl {
     }
     *candidates = std::move(plausible);
     for (const auto& [object, reason] : reasons) {
-      const bool kept = std::any_of(candidates->begin(), candidates->end(),
-                                    [object = object](const PoseCandidate& candidate) {
-                                      return candidate.object == object;
-                                    });
+      const bool kept = std::any_of(
+          candidates->begin(), candidates->end(),
+          [object = object](const PoseCandidate& candidate) { return candidate.object == object; });
       if (kept || (*work)[object].failed) continue;
       skip(*(*work)[object].object, reason);
       (*work)[object].failed = true;
@@ -492,7 +590,7 @@ SceneAlignment SceneAligner::Impl::Align(const std::string& scan_id, const Point
       ObjectWork& item = work[i];
       EmbedPool(&item.pool);
       for (const std::string& key : item.pool) {
-        const std::vector<float>& model = *retrieval_embeddings->cache().Find(CacheKey(key));
+        const std::vector<float>& model = *retrieval_embeddings->Find(CacheKey(key));
         double dot = 0.0;
         for (size_t d = 0; d < model.size(); ++d) dot += model[d] * descriptors[i][d];
         ranked[i].push_back({key, dot});
@@ -711,6 +809,10 @@ SceneAlignment SceneAligner::Align(const std::string& scan_id, const Points& sca
 
 const AlignerOptions& SceneAligner::options() const { return impl_->options; }
 CadPool& SceneAligner::library() { return impl_->library; }
+
+CadPoolIndexInfo SceneAligner::WriteLibraryIndex(const std::string& index_dir, int* unreadable) {
+  return impl_->WriteLibraryIndex(index_dir, unreadable);
+}
 
 void SceneAligner::SaveCaches() {
   impl_->retrieval_embeddings->Save();

@@ -22,6 +22,8 @@
 
 namespace caoa {
 
+struct CadPoolIndexInfo;  // pipeline/cad_pool_index.h
+
 enum class AlignMethod { kCaoa, kFpfh, kShot };
 AlignMethod ParseAlignMethod(const std::string& name);  // "caoa" | "fpfh" | "shot"; InputError.
 const char* AlignMethodName(AlignMethod method);
@@ -137,6 +139,10 @@ class SceneAligner {
   CadPool& library();
   // Writes the embedding caches to options().cache_dir when they grew.
   void SaveCaches();
+  // Hashes, samples and embeds every model of the library into `index_dir`
+  // (pipeline/cad_pool_index.h, which writes index.json from the returned info); `unreadable`
+  // counts the models left out.
+  CadPoolIndexInfo WriteLibraryIndex(const std::string& index_dir, int* unreadable);
 
  private:
   struct Impl;

@@ -2,6 +2,7 @@
 
 #include "caoa/align/point_prep.h"
 #include "caoa/util/check.h"
+#include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/random.h"
 #include "caoa/util/sha256.h"
@@ -14,6 +15,52 @@ CadPool::CadPool(const std::string& root) : root_(root) {
     entries_.emplace(key, std::move(entry));
   }
   CAOA_CHECK_INPUT(!entries_.empty(), root, "no CAD models in the library");
+  OpenIndex();
+}
+
+void CadPool::OpenIndex() {
+  const std::string dir = CadPoolIndexDir(root_);
+  auto info = std::make_unique<CadPoolIndexInfo>();
+  std::map<std::string, IndexedMeshFile> files;
+  try {
+    if (!ReadCadPoolIndex(dir, info.get(), &files)) return;
+    for (const int count : info->point_counts) {
+      indexed_points_[count] =
+          std::make_unique<IndexedPoints>(JoinPaths(dir, StrCat("points_", count, ".bin")));
+    }
+  } catch (const Error& error) {
+    LOG(WARNING) << "ignoring the pool index of " << root_ << ": " << error.what()
+                 << " (rebuild it with `caoa library index`)";
+    indexed_points_.clear();
+    return;
+  }
+  // A model is current when its mesh file has the indexed size and modification time.
+  for (const auto& [key, file] : files) {
+    const auto entry = entries_.find(key);
+    if (entry == entries_.end()) continue;
+    IndexedMeshFile now;
+    try {
+      now = StatMeshFile(entry->second.obj_path);
+    } catch (const Error&) {
+      ++stale_index_entries_;
+      continue;
+    }
+    if (now.size != file.size || now.mtime_ns != file.mtime_ns) {
+      ++stale_index_entries_;
+      continue;
+    }
+    mesh_hashes_[key] = file.sha256;
+    indexed_current_.insert(key);
+  }
+  const int unindexed =
+      static_cast<int>(entries_.size() - indexed_current_.size()) - stale_index_entries_;
+  if (stale_index_entries_ > 0 || unindexed > 0) {
+    LOG(WARNING) << "the pool index of " << root_ << " is stale: " << stale_index_entries_
+                 << " models changed and " << unindexed << " are not indexed; they are read and "
+                 << "embedded when used (rebuild it with `caoa library index --library " << root_
+                 << "`)";
+  }
+  index_info_ = std::move(info);
 }
 
 const CadLibraryEntry& CadPool::Entry(const std::string& key) const {
@@ -71,6 +118,16 @@ const std::string& CadPool::MeshHash(const std::string& key) {
 const Points* CadPool::SurfacePoints(const std::string& key, int count) {
   const auto cached = samples_.find({key, count});
   if (cached != samples_.end()) return &cached->second;
+  const auto indexed = indexed_points_.find(count);
+  if (indexed != indexed_points_.end() && indexed_current_.count(key) &&
+      indexed->second->Contains(key)) {
+    try {
+      return &samples_.emplace(std::make_pair(key, count), indexed->second->Read(key))
+                  .first->second;
+    } catch (const Error& error) {
+      LOG(WARNING) << "pool index: " << error.what() << "; sampling the mesh instead";
+    }
+  }
   const CadModel* model = Model(key);
   if (model == nullptr) return nullptr;
   // The seed the trainers use (align_train_command.cc), so inference sees the same sampling.

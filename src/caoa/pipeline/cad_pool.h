@@ -1,6 +1,8 @@
 // A CAD library opened lazily: the index is listed once, meshes are read and sampled only for the
 // models a scan needs, and unreadable models are remembered (and reported) instead of aborting
-// the scan.
+// the scan. When the library has a pool index (<root>/caoa_index, cad_pool_index.h), mesh hashes
+// and surface samples of the models whose files are unchanged come from it, without reading
+// their meshes.
 #pragma once
 
 #include <map>
@@ -11,6 +13,7 @@
 
 #include "caoa/geometry/types.h"
 #include "caoa/io/cad_library.h"
+#include "caoa/pipeline/cad_pool_index.h"
 
 namespace caoa {
 
@@ -41,6 +44,14 @@ class CadPool {
   // Model key -> why it could not be used (missing or malformed file, no surface).
   const std::map<std::string, std::string>& failures() const { return failures_; }
 
+  // Drops the model's mesh (read again on next use); its samples and hash stay.
+  void ReleaseModel(const std::string& key) { models_.erase(key); }
+
+  // The pool index, null when the library has none (or an unreadable one: warned).
+  const CadPoolIndexInfo* index_info() const { return index_info_.get(); }
+  // Indexed models whose mesh file changed since the index was built (re-hashed when used).
+  int stale_index_entries() const { return stale_index_entries_; }
+
  private:
   std::string root_;
   std::map<std::string, CadLibraryEntry> entries_;
@@ -48,6 +59,12 @@ class CadPool {
   std::map<std::pair<std::string, int>, Points> samples_;
   std::map<std::string, std::string> failures_;
   std::map<std::string, std::string> mesh_hashes_;
+  // The pool index: its info, the models whose indexed hash is current, the points files by count.
+  std::unique_ptr<CadPoolIndexInfo> index_info_;
+  std::set<std::string> indexed_current_;
+  std::map<int, std::unique_ptr<IndexedPoints>> indexed_points_;
+  int stale_index_entries_ = 0;
+  void OpenIndex();
 };
 
 }  // namespace caoa
