@@ -11,6 +11,7 @@
 #include "caoa/pipeline/box_check_job.h"
 #include "caoa/pipeline/demo.h"
 #include "caoa/pipeline/scan_benchmark.h"
+#include "caoa/pipeline/scan_statistics.h"
 #include "caoa/pipeline/segmenter_masks.h"
 #include "caoa/pipeline/shipped_models.h"
 #include "caoa/sim/demo_world.h"
@@ -189,7 +190,7 @@ int RunBenchmarkScan(int argc, char** argv) {
   ScanBenchmarkOptions options;
   options.models_dir = DefaultModelsDir();
   options.segmenter = DefaultSegmenterPath();
-  std::string masks = "gt", cache_dir;
+  std::string masks = "gt", method = "caoa", cache_dir;
   bool no_refine = false, no_count_assignment = false, quiet = false;
   CLI::App app(
       "Align one annotated scan, score it with the Scan2CAD benchmark against its annotation and "
@@ -206,6 +207,7 @@ int RunBenchmarkScan(int argc, char** argv) {
                  "full_annotations.json or a folder of S2C files); default: open retrieval");
   app.add_option("--masks", masks, "gt (the aggregation) | segmenter (the built-in one)");
   app.add_option("--segmenter", options.segmenter, "--masks segmenter: the model");
+  app.add_option("--method", method, "caoa | fpfh | shot (the classical baselines)");
   app.add_option("--models", options.models_dir, "weights folder (default: the shipped models)");
   app.add_option("--out", options.out_dir, "output folder")->required();
   app.add_flag("--no-refine", no_refine, "OCAM's pose without the upright heading refinement");
@@ -220,6 +222,7 @@ int RunBenchmarkScan(int argc, char** argv) {
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   if (quiet) Progress::SetEnabled(false);
   options.masks = ParseScanBenchmarkMasks(masks);
+  options.aligner.method = ParseAlignMethod(method);
   options.aligner.refine_pose = !no_refine;
   options.aligner.respect_candidate_counts = !no_count_assignment;
   options.aligner.cache_dir = cache_dir;
@@ -229,6 +232,39 @@ int RunBenchmarkScan(int argc, char** argv) {
               report.ground_truth_aligned);
   std::printf("wrote %s, %s, %s\n", report.table_path.c_str(), report.json_path.c_str(),
               report.render_path.c_str());
+  return 0;
+}
+
+int RunScanStats(int argc, char** argv) {
+  ScanStatisticsOptions options;
+  bool quiet = false;
+  CLI::App app(
+      "How scans look beside their annotated CAD models: observed share of each posed CAD "
+      "surface, GT mask distances and leakage, vertex density, segment sizes, unannotated "
+      "context; with --reference, the table beside another scan set",
+      "caoa scan-stats");
+  app.add_option("--scans", options.scans, "scene folders (ScanNet layout, with aggregation)")
+      ->required();
+  app.add_option("--annotations", options.annotations,
+                 "S2C-Completion per-scene JSON, a folder of them, or full_annotations.json")
+      ->required();
+  app.add_option("--library", options.library, "CAD library root (ShapeNet layout)")->required();
+  app.add_option("--out", options.out_dir, "output folder (statistics.json, statistics.md)")
+      ->required();
+  app.add_option("--label", options.label, "name of this scan set in the table");
+  app.add_option("--reference", options.reference,
+                 "statistics.json of another scan set to compare with (e.g. the real scan)");
+  app.add_option("--samples-per-m2", options.samples_per_m2, "CAD surface samples per m^2");
+  app.add_option("--leak-distance", options.leak_distance_m,
+                 "mask vertices farther than this (m) from their CAD are off-CAD");
+  app.add_option("--context", options.context_m, "context grown on every box side length (m)");
+  app.add_option("--seed", options.seed, "surface sampling seed");
+  app.add_flag("--quiet", quiet, "no progress output");
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (quiet) Progress::SetEnabled(false);
+  const ScanStatisticsReport report = RunScanStatisticsJob(options);
+  std::printf("%s\nwrote %s, %s\n", ReadFileToString(report.markdown_path).c_str(),
+              report.json_path.c_str(), report.markdown_path.c_str());
   return 0;
 }
 
