@@ -55,9 +55,15 @@ if(CAOA_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
+# Where `cmake --install` puts the Python module (relative to the prefix; target caoa_python).
+set(CAOA_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+    "Python module folder under the install prefix")
+
 configure_file(src/caoa/util/version.h.in ${CMAKE_BINARY_DIR}/generated/caoa/util/version.h @ONLY)
 
 add_subdirectory(src/caoa)
 if(CAOA_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+# Install rules, caoaConfig.cmake and the install test (docs/install.md).
+include(cmake/CaoaInstall.cmake)

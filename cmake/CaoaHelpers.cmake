@@ -1,10 +1,20 @@
-# caoa_add_library(NAME SOURCES a.cc b.cc DEPS lib1 lib2)
+# caoa_add_library(NAME [TEST_ONLY] SOURCES a.cc b.cc DEPS lib1 lib2)
+# A library that is not TEST_ONLY is installed and exported as caoa::<NAME without caoa_>
+# (cmake/CaoaInstall.cmake, docs/install.md); the same alias exists in the build tree.
 function(caoa_add_library name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "TEST_ONLY" "" "SOURCES;DEPS" ${ARGN})
   add_library(${name} STATIC ${ARG_SOURCES})
-  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+                             $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
+                             $<INSTALL_INTERFACE:include>)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS})
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  if(NOT ARG_TEST_ONLY)
+    string(REGEX REPLACE "^caoa_" "" export_name ${name})
+    set_target_properties(${name} PROPERTIES EXPORT_NAME ${export_name})
+    add_library(caoa::${export_name} ALIAS ${name})
+    set_property(GLOBAL APPEND PROPERTY CAOA_INSTALLED_LIBRARIES ${name})
+  endif()
 endfunction()
 
 # caoa_add_test(NAME SOURCES a_test.cc DEPS lib1) -- one GoogleTest binary, every TEST registered.

@@ -10,6 +10,7 @@ add_executable(caoa caoa.cc)
 target_link_libraries(caoa PRIVATE caoa_exe_lib)
 set_target_properties(caoa PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 caoa_add_test(caoa_exe_test SOURCES caoa_test.cc eval_command_test.cc library_command_test.cc
+              config_test.cc
               DEPS caoa_exe_lib)
 if(CAOA_BUILD_TESTS)
   target_compile_definitions(caoa_exe_test PRIVATE CAOA_BINARY="$<TARGET_FILE:caoa>")

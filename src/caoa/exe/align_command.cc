@@ -45,7 +45,7 @@ std::vector<std::string> ExpandScans(const std::vector<std::string>& arguments,
 
 int RunAlign(int argc, char** argv) {
   AlignJobOptions job;
-  job.models_dir = DefaultModelsDir();
+  job.models_dir = FindModelsDir();
   std::vector<std::string> scan_arguments;
   std::string scan_list, masks = "gt", method = "caoa", shard = "0/1", cache_dir;
   bool no_completion = false, no_context = false, no_sem = false, no_render = false;
@@ -60,7 +60,7 @@ int RunAlign(int argc, char** argv) {
   app.add_option("--models", job.models_dir, "weights folder (the shipped models)");
   app.add_option("--out", job.out_dir, "output folder")->required();
   app.add_option("--masks", masks, "instance masks: gt | predicted | segmenter");
-  std::string segmenter = DefaultSegmenterPath();
+  std::string segmenter = FindSegmenterPath();
   app.add_option("--segmenter", segmenter, "--masks segmenter: the model (shipped one by default)");
   double runner_up_ratio = kDefaultRunnerUpRatio;
   app.add_option("--runner-up-ratio", runner_up_ratio,
@@ -105,10 +105,12 @@ int RunAlign(int argc, char** argv) {
   app.add_flag("--no-render", no_render, "skip the PNG renders");
   app.add_flag("--quiet", quiet, "no progress output");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (job.models_dir.empty()) job.models_dir = DefaultModelsDir();  // Names where it looked.
   if (quiet) Progress::SetEnabled(false);
   job.scans = ExpandScans(scan_arguments, scan_list);
   job.masks = ParseMaskSource(masks);
   if (job.masks == MaskSource::kSegmenter) {
+    if (segmenter.empty()) segmenter = DefaultSegmenterPath();
     job.segment = LoadSegmenterMasks(segmenter, runner_up_ratio);
     job.mask_settings = SegmenterSettings(segmenter, runner_up_ratio);
   }
@@ -139,10 +141,12 @@ int RunDemo(int argc, char** argv) {
   app.add_option("--objects", world.num_objects, "annotated objects in the room");
   app.add_option("--seed", world.seed, "seed of the simulated scene");
   app.add_option("--threads", options.num_threads, "LibTorch threads (0 = all cores)");
-  options.segmenter = DefaultSegmenterPath();
+  options.segmenter = FindSegmenterPath();
   app.add_option("--segmenter", options.segmenter,
                  "segmenter model for a second row with predicted masks (\"\" = none)");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  // Before the scene is simulated: no models is an error naming every place searched.
+  if (options.models_dir.empty()) options.models_dir = DefaultModelsDir();
   if (!options.segmenter.empty() && !FileExists(options.segmenter)) {
     LOG(WARNING) << options.segmenter << " not found: ground-truth masks only";
     options.segmenter.clear();
@@ -164,7 +168,7 @@ int RunDemo(int argc, char** argv) {
 
 int RunEvalBoxes(int argc, char** argv) {
   BoxCheckOptions options;
-  options.models_dir = DefaultModelsDir();
+  options.models_dir = FindModelsDir();
   CLI::App app(
       "Align one annotated scan with ground-truth masks, with and without completion, and "
       "score the posed boxes against an S2C-Completion annotation (no CAD meshes needed)",
@@ -177,6 +181,7 @@ int RunEvalBoxes(int argc, char** argv) {
   app.add_option("--out", options.out_dir, "output folder")->required();
   app.add_option("--threads", options.num_threads, "LibTorch threads (0 = all cores)");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (options.models_dir.empty()) options.models_dir = DefaultModelsDir();
   const BoxCheckReport report = RunBoxCheckJob(options);
   for (const BoxCheckVariant& variant : report.variants) {
     std::printf("%s\n%s\n", variant.name.c_str(), variant.boxes.ToMarkdown().c_str());
@@ -187,8 +192,8 @@ int RunEvalBoxes(int argc, char** argv) {
 
 int RunBenchmarkScan(int argc, char** argv) {
   ScanBenchmarkOptions options;
-  options.models_dir = DefaultModelsDir();
-  options.segmenter = DefaultSegmenterPath();
+  options.models_dir = FindModelsDir();
+  options.segmenter = FindSegmenterPath();
   std::string masks = "gt", cache_dir;
   bool no_refine = false, no_count_assignment = false, quiet = false;
   CLI::App app(
@@ -218,8 +223,12 @@ int RunBenchmarkScan(int argc, char** argv) {
   app.add_option("--cache-dir", cache_dir, "library embedding cache (default <out>/cache)");
   app.add_flag("--quiet", quiet, "no progress output");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (options.models_dir.empty()) options.models_dir = DefaultModelsDir();
   if (quiet) Progress::SetEnabled(false);
   options.masks = ParseScanBenchmarkMasks(masks);
+  if (options.masks == ScanBenchmarkMasks::kSegmenter && options.segmenter.empty()) {
+    options.segmenter = DefaultSegmenterPath();
+  }
   options.aligner.refine_pose = !no_refine;
   options.aligner.respect_candidate_counts = !no_count_assignment;
   options.aligner.cache_dir = cache_dir;
@@ -234,7 +243,7 @@ int RunBenchmarkScan(int argc, char** argv) {
 
 int RunBenchmarkCommand(int argc, char** argv) {
   BenchmarkRunOptions options;
-  options.models_dir = DefaultModelsDir();
+  options.models_dir = FindModelsDir();
   options.work_dir = "out/benchmark";
   options.docs_dir = "docs/benchmark";
   bool no_baselines = false, no_runtime = false;
@@ -247,12 +256,13 @@ int RunBenchmarkCommand(int argc, char** argv) {
   app.add_option("--max-scans", options.max_scans, "CAOA rows: first N scans (0 = all)");
   app.add_option("--baseline-max-scans", options.baseline_max_scans,
                  "FPFH / SHOT rows: first N scans");
-  std::string segmenter = DefaultSegmenterPath();
+  std::string segmenter = FindSegmenterPath();
   app.add_option("--segmenter", segmenter, "segmenter model for the predicted-mask rows");
   app.add_flag("--no-baselines", no_baselines, "skip FPFH and SHOT");
   app.add_flag("--no-runtime", no_runtime, "skip the runtime table");
   app.add_option("--threads", options.num_threads, "LibTorch threads (0 = all cores)");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (options.models_dir.empty()) options.models_dir = DefaultModelsDir();
   options.run_baselines = !no_baselines;
   if (FileExists(segmenter)) {
     options.segment = LoadSegmenterMasks(segmenter);

@@ -11,6 +11,7 @@
 #include "caoa/exe/segment_command.h"
 #include "caoa/nn/distributed.h"
 #include "caoa/nn/runtime.h"
+#include "caoa/pipeline/shipped_models.h"
 #include "caoa/util/check.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/version.h"
@@ -18,11 +19,55 @@
 namespace caoa {
 
 int ParseCommandOptions(CLI::App* app, int argc, char** argv) {
+  CLI::Option* config =
+      app->set_config("--config", "",
+                      "read options from this TOML / INI file (key = value per option, as "
+                      "--print-config writes it); the command line overrides it");
+  bool print_config = false;
+  app->add_flag("--print-config", print_config,
+                "print the options in effect as a --config file (TOML) and exit without running")
+      ->configurable(false);
+  app->allow_config_extras(CLI::config_extras_mode::error);  // An unknown key is an error.
   ShowDefaults(app);
   try {
     app->parse(argc, argv);
   } catch (const CLI::ParseError& error) {
-    return app->exit(error) == 0 ? 0 : 2;
+    if (error.get_exit_code() == 0 || config->count() == 0) {
+      return app->exit(error) == 0 ? 0 : 2;
+    }
+    // With --config the message names the file: the error may come from it.
+    const std::string file = config->as<std::string>();
+    const bool from_file = dynamic_cast<const CLI::ConfigError*>(&error) != nullptr ||
+                           dynamic_cast<const CLI::FileError*>(&error) != nullptr;
+    const std::string message = from_file ? "config file " + file + ": " + error.what()
+                                          : std::string(error.what()) +
+                                                " (options from the command line and config file " +
+                                                file + ")";
+    std::fprintf(stderr, "%s: error: %s\n", app->get_name().c_str(), message.c_str());
+    return 2;
+  }
+  if (print_config) {
+    // Every option not given takes its default as its value, so that config_to_str writes the
+    // options in effect in the same form as given ones (a list default "[a,b]" as a list): the
+    // printout read back prints the same. Flags are off unless given (every caoa flag is off by
+    // default); options with an empty default are listed as not set.
+    std::string unset;
+    for (CLI::Option* option : app->get_options()) {
+      if (!option->get_configurable() || option->count() > 0) continue;
+      if (option->get_expected_min() == 0) {
+        option->add_result("false");
+      } else if (!option->get_default_str().empty()) {
+        option->add_result(option->get_default_str());
+      } else {
+        unset += (unset.empty() ? "" : ", ") + option->get_single_name();
+      }
+    }
+    std::printf("# %s %s: the options in effect; rerun with `%s --config FILE`\n",
+                app->get_name().c_str(), CAOA_VERSION, app->get_name().c_str());
+    std::printf("%s",
+                app->config_to_str(/*default_also=*/false, /*write_description=*/true).c_str());
+    if (!unset.empty()) std::printf("\n# Not set (empty by default): %s\n", unset.c_str());
+    return 0;
   }
   return -1;
 }
@@ -111,6 +156,15 @@ int RunVersion(int argc, char** argv) {
   ConfigureTorchThreads(0);
   const TorchRuntimeInfo info = ProbeTorchRuntime(measure);
   std::printf("caoa %s\n", CAOA_VERSION);
+  // Where the shipped models are found (shipped_models.h), or every place searched.
+  auto where = [](const std::string& found, const std::vector<std::string>& searched) {
+    if (!found.empty()) return found;
+    std::string list;
+    for (const std::string& path : searched) list += (list.empty() ? "" : ", ") + path;
+    return "not found (searched " + list + ")";
+  };
+  std::printf("models %s\n", where(FindModelsDir(), ModelsDirCandidates()).c_str());
+  std::printf("segmenter %s\n", where(FindSegmenterPath(), SegmenterCandidates()).c_str());
   std::printf("libtorch %s, %d threads\n", info.torch_version.c_str(), info.num_threads);
   std::printf("blas %s (%s)\n", info.blas_library.empty() ? "not found" : info.blas_library.c_str(),
               info.uses_openblas ? "OpenBLAS" : "NOT OpenBLAS: install libopenblas0-pthread");

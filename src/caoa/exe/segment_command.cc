@@ -71,7 +71,7 @@ int RunTrainSegmenter(int argc, char** argv) { return RunTrainSegmenterImpl(argc
 
 int RunSegment(int argc, char** argv) {
   SegmentJobOptions job;
-  job.segmenter = DefaultSegmenterPath();
+  job.segmenter = FindSegmenterPath();
   std::vector<std::string> scan_arguments;
   std::string shard_text = "0/1";
   bool quiet = false;
@@ -91,6 +91,7 @@ int RunSegment(int argc, char** argv) {
                "keep scans that an earlier run of this shard wrote with the same model");
   app.add_flag("--quiet", quiet, "no progress output");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (job.segmenter.empty()) job.segmenter = DefaultSegmenterPath();  // Names where it looked.
   if (quiet) Progress::SetEnabled(false);
   job.shard = ParseShard(shard_text);
   job.scans = ExpandScanPaths(scan_arguments);
@@ -102,7 +103,7 @@ int RunSegment(int argc, char** argv) {
 }
 
 int RunEvalSegmenter(int argc, char** argv) {
-  std::string model = DefaultSegmenterPath(), output_json;
+  std::string model = FindSegmenterPath(), output_json;
   SegmenterEvalOptions eval;
   CLI::App app("Score a segmenter model on an annotated world: instance AP, recall, category "
                "accuracy and confusions, time per scene",
@@ -115,6 +116,7 @@ int RunEvalSegmenter(int argc, char** argv) {
   app.add_option("--threads", eval.num_threads, "scenes in parallel");
   app.add_option("--output-json", output_json, "write the metrics as JSON here");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (model.empty()) model = DefaultSegmenterPath();
   const InstanceSegmenter segmenter = InstanceSegmenter::Load(model);
   const SegmentationMetrics metrics = EvaluateSegmenter(segmenter, eval);
   std::printf("%s", metrics.Summary().c_str());

@@ -9,10 +9,11 @@ caoa_add_library(caoa_pipeline
           scan_benchmark.cc completion_pictures.cc dataset_pictures.cc vox_pool.cc
   DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_segment caoa_eval caoa_io
        caoa_nn caoa_vox_mesh)
-# DefaultModelsDir / DefaultSegmenterPath (shipped_models.h): the models/ of this source tree.
+# The shipped models (shipped_models.h): after $CAOA_MODELS and an installed share/caoa/models,
+# the models/ of this source tree.
 set_property(SOURCE shipped_models.cc APPEND PROPERTY COMPILE_DEFINITIONS
-  CAOA_DEFAULT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models/caoa"
-  CAOA_DEFAULT_SEGMENTER="${PROJECT_SOURCE_DIR}/models/segmenter/segmenter.json")
+  CAOA_SOURCE_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_link_libraries(caoa_pipeline PRIVATE ${CMAKE_DL_LIBS})
 # The tests build their worlds with the simulator (testing/tiny_world.h).
 caoa_add_test(caoa_pipeline_test SOURCES pipeline_test.cc DEPS caoa_pipeline caoa_tiny_models
               caoa_tiny_world caoa_sim TIMEOUT 600)
@@ -31,3 +32,5 @@ caoa_add_test(caoa_malformed_weights_test SOURCES malformed_weights_test.cc
   DEPS caoa_align caoa_capcm caoa_segment TIMEOUT 300)
 # `caoa library import-vox` / `mesh-error` (real pool files from shared/data/real when present).
 caoa_add_test(caoa_vox_pool_test SOURCES vox_pool_test.cc DEPS caoa_pipeline)
+# Where the shipped models are found: $CAOA_MODELS, installed, source tree (shipped_models.h).
+caoa_add_test(caoa_shipped_models_test SOURCES shipped_models_test.cc DEPS caoa_pipeline)

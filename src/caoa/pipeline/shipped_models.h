@@ -1,15 +1,32 @@
-// Where `caoa align`, `caoa demo`, `caoa benchmark` and `caoa segment` find the weights and the
-// segmenter committed under models/ when not told otherwise.
+// Where `caoa align`, `caoa demo`, `caoa benchmark` and `caoa segment` (and the Python module)
+// find the weights and the segmenter shipped under models/ when not told otherwise.
+//
+// The search, first match wins:
+//   1. $CAOA_MODELS (weights folder) / $CAOA_SEGMENTER (segmenter file) when set: then only it.
+//   2. An installed caoa: <folder of the caoa binary>/../share/caoa/models, and for a library
+//      loaded from elsewhere (the Python module in <prefix>/lib/python3/dist-packages) the
+//      share/caoa/models of that file's folder's parents, up to three levels up.
+//   3. The source tree this binary was built from: <source>/models.
+// The weights are <models>/caoa, the segmenter <models>/segmenter/segmenter.json.
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace caoa {
 
-// The shipped weights: $CAOA_MODELS when set, else <source tree>/models/caoa.
+// Every place searched for the shipped weights folder, in order (existing or not).
+std::vector<std::string> ModelsDirCandidates();
+// Every place searched for the shipped segmenter file, in order (existing or not).
+std::vector<std::string> SegmenterCandidates();
+
+// The first candidate that exists, "" when none does (a default for --models / --segmenter
+// that never throws, so that --help and an explicit --models work without shipped models).
+std::string FindModelsDir();
+std::string FindSegmenterPath();
+
+// As Find*, but an InputError naming every place searched when none exists.
 std::string DefaultModelsDir();
-// The shipped segmenter: $CAOA_SEGMENTER when set, else <source
-// tree>/models/segmenter/segmenter.json.
 std::string DefaultSegmenterPath();
 
 }  // namespace caoa
