@@ -39,7 +39,14 @@ int ParseCommandOptions(CLI::App* app, int argc, char** argv) {
     const std::string file = config->as<std::string>();
     const bool from_file = dynamic_cast<const CLI::ConfigError*>(&error) != nullptr ||
                            dynamic_cast<const CLI::FileError*>(&error) != nullptr;
-    const std::string message = from_file ? "config file " + file + ": " + error.what()
+    std::string what = error.what();
+    // CLI11's words for an unknown key or a line that is no `key = value`.
+    const std::string unparsed = "INI was not able to parse ";
+    if (what.rfind(unparsed, 0) == 0) {
+      what = "'" + what.substr(unparsed.size()) +
+             "' is not an option of this command, or not a `key = value` line";
+    }
+    const std::string message = from_file ? "config file " + file + ": " + what
                                           : std::string(error.what()) +
                                                 " (options from the command line and config file " +
                                                 file + ")";

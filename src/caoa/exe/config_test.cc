@@ -3,6 +3,7 @@
 // (exit 2) naming it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -16,8 +17,12 @@
 namespace caoa {
 namespace {
 
-CommandResult RunCaoa(const std::string& arguments) {
-  return RunShellCommand(std::string(CAOA_BINARY) + " " + arguments);
+// `caoa <arguments>` in this process (no LibTorch start-up per run); stdout, then stderr.
+CommandResult RunCaoaHere(const std::string& arguments) {
+  testing::internal::CaptureStderr();
+  CommandResult result = RunCaoaInProcess(arguments);
+  result.output += testing::internal::GetCapturedStderr();
+  return result;
 }
 
 // One annotated scan with its ground truth as predictions: `caoa eval` scores it in milliseconds.
@@ -64,12 +69,13 @@ TEST_F(ConfigFile, EvalPrintConfigRoundTripGivesTheSameOptionsAndResult) {
   ASSERT_EQ(again.exit_code, 0);
   EXPECT_EQ(again.output, printed.output);
 
-  const CommandResult direct = RunCaoa(EvalArgs() + " --output-json " + dir_.File("direct.json"));
+  const CommandResult direct =
+      RunCaoaHere(EvalArgs() + " --output-json " + dir_.File("direct.json"));
   ASSERT_EQ(direct.exit_code, 0) << direct.output;
   EXPECT_TRUE(Contains(direct.output, "1/2 aligned")) << direct.output;
   // The command line overrides the file (here: where the JSON goes).
-  const CommandResult from_file = RunCaoa("eval --config " + dir_.File("run.toml") +
-                                          " --output-json " + dir_.File("from_file.json"));
+  const CommandResult from_file = RunCaoaHere("eval --config " + dir_.File("run.toml") +
+                                              " --output-json " + dir_.File("from_file.json"));
   ASSERT_EQ(from_file.exit_code, 0) << from_file.output;
   std::string output = from_file.output;  // The same but for the JSON's path in "wrote ...".
   const std::string path = dir_.File("from_file.json");
@@ -106,24 +112,49 @@ TEST_F(ConfigFile, AlignPrintConfigRoundTrip) {
   EXPECT_TRUE(Contains(changed.output, "no-refine=true"));
 }
 
+// The same result: `caoa align` on a one-room simulated world, run from the command line and from
+// the file its --print-config wrote (with --out moved on the command line), writes the same CSV.
+TEST_F(ConfigFile, AlignFromPrintedConfigGivesTheSameResult) {
+  const std::string world = dir_.File("world");
+  const CommandResult simulated =
+      RunCaoaHere("simulate --out " + world + " --world tiny --scenes 1 --pictures 0");
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
+  const std::string args = "align --scans " + world + "/scans --library " + world +
+                           "/shapenet --no-render --quiet --threads 2 --no-refine "
+                           "--fit-candidates 2 --min-points 50 --out ";
+  const CommandResult direct = RunCaoaHere(args + dir_.File("direct"));
+  ASSERT_EQ(direct.exit_code, 0) << direct.output;
+  const CommandResult printed = RunCaoaInProcess(args + dir_.File("direct") + " --print-config");
+  ASSERT_EQ(printed.exit_code, 0);
+  WriteTestFile(dir_.File("align.toml"), printed.output);
+  const CommandResult from_file =
+      RunCaoaHere("align --config " + dir_.File("align.toml") + " --out " + dir_.File("from_file"));
+  ASSERT_EQ(from_file.exit_code, 0) << from_file.output;
+  const std::vector<std::string> csvs = ListFiles(dir_.File("direct/predictions"), ".csv");
+  ASSERT_EQ(csvs.size(), 1u);
+  const std::string csv = ReadFileToString(csvs.front());
+  EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 2) << csv;  // Some objects aligned.
+  EXPECT_EQ(ReadFileToString(dir_.File("from_file/predictions/" + Basename(csvs.front()))), csv);
+}
+
 TEST_F(ConfigFile, MalformedConfigIsAnErrorNamingTheFile) {
   const std::string bad = dir_.File("bad.toml");
   struct Case {
     std::string contents, expected;
   };
   const std::vector<Case> cases = {
-      {"annotations = \"x.json\"\nno-such-option = 3\n", "no-such-option"},
+      {"annotations = \"x.json\"\nno-such-option = 3\n", "'no-such-option' is not an option"},
       {"strict = maybe\n", "strict"},
       {"[section\npredictions = 3\n", ""},
   };
   for (const Case& test : cases) {
     WriteTestFile(bad, test.contents);
-    const CommandResult run = RunCaoa(EvalArgs() + " --config " + bad);
+    const CommandResult run = RunCaoaHere(EvalArgs() + " --config " + bad);
     EXPECT_EQ(run.exit_code, 2) << test.contents << run.output;
     EXPECT_TRUE(Contains(run.output, bad)) << test.contents << run.output;
     EXPECT_TRUE(Contains(run.output, test.expected)) << test.contents << run.output;
   }
-  const CommandResult missing = RunCaoa(EvalArgs() + " --config " + dir_.File("none.toml"));
+  const CommandResult missing = RunCaoaHere(EvalArgs() + " --config " + dir_.File("none.toml"));
   EXPECT_EQ(missing.exit_code, 2) << missing.output;
   EXPECT_TRUE(Contains(missing.output, dir_.File("none.toml"))) << missing.output;
 }
