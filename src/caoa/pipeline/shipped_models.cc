@@ -60,15 +60,16 @@ std::vector<std::string> ModelsRoots() {
     }
     roots.push_back(text);
   };
+  // Code loaded from a shared object (the Python module in <prefix>/lib/python3/dist-packages):
+  // that file's folder's parents first, since the running program (python3) may be elsewhere.
   const fs::path bin = ExecutableDir();
-  if (!bin.empty()) add(bin.parent_path() / kInstalledModels);
-  // Code loaded from a shared object (the Python module): that file's folder's parents.
   if (fs::path dir = LoadedFromDir(); !dir.empty() && dir != bin) {
     for (int up = 1; up <= 3 && dir.has_parent_path() && dir != dir.root_path(); ++up) {
       dir = dir.parent_path();
       add(dir / kInstalledModels);
     }
   }
+  if (!bin.empty()) add(bin.parent_path() / kInstalledModels);
   add(CAOA_SOURCE_MODELS_DIR);
   return roots;
 }

@@ -3,9 +3,9 @@
 //
 // The search, first match wins:
 //   1. $CAOA_MODELS (weights folder) / $CAOA_SEGMENTER (segmenter file) when set: then only it.
-//   2. An installed caoa: <folder of the caoa binary>/../share/caoa/models, and for a library
-//      loaded from elsewhere (the Python module in <prefix>/lib/python3/dist-packages) the
-//      share/caoa/models of that file's folder's parents, up to three levels up.
+//   2. An installed caoa: for code loaded from a shared object (the Python module in
+//      <prefix>/lib/python3/dist-packages) the share/caoa/models of that file's folder's parents,
+//      one to three levels up; then <folder of the running binary>/../share/caoa/models.
 //   3. The source tree this binary was built from: <source>/models.
 // The weights are <models>/caoa, the segmenter <models>/segmenter/segmenter.json.
 #pragma once
