@@ -13,11 +13,28 @@ if ! compgen -G "$module_dir/caoa*" > /dev/null; then
 fi
 mkdir -p "$work/elsewhere"
 cd "$work/elsewhere"
-env -u CAOA_MODELS -u CAOA_SEGMENTER PYTHONPATH="$module_dir" /usr/bin/python3 - "$prefix" <<'PY'
+# The demo that caoa_install_test ran with the installed binary: the module scores its
+# ground-truth-mask predictions as the binary did ("ground-truth masks: A of T annotated ...").
+demo=$work/demo
+line=$(grep -m1 "^ground-truth masks: " "$work/demo.log")
+env -u CAOA_MODELS -u CAOA_SEGMENTER PYTHONPATH="$module_dir" /usr/bin/python3 - "$prefix" \
+    "$demo" "$line" <<'PY'
+import os
+import re
 import sys
+
 import caoa
-prefix = sys.argv[1]
+
+prefix, demo, line = sys.argv[1:4]
 where = getattr(caoa, "__file__", "") or ""
 assert where.startswith(prefix), f"imported {where}, not the copy under {prefix}"
 print(f"import caoa: {where}")
+models = caoa.pipeline.default_models_dir()
+assert models == os.path.join(prefix, "share/caoa/models/caoa"), f"models found in {models}"
+print(f"caoa.pipeline.default_models_dir(): {models}")
+aligned, total = map(int, re.match(r"ground-truth masks: (\d+) of (\d+)", line).groups())
+result = caoa.evaluate(os.path.join(demo, "world_seed7_10/scan2cad/full_annotations.json"),
+                       os.path.join(demo, "align/predictions"))
+assert (result.aligned, result.total) == (aligned, total), (result.aligned, result.total, line)
+print(f"caoa.evaluate on the installed binary's demo: {result.aligned} of {result.total} aligned")
 PY
