@@ -82,3 +82,5 @@ add_subdirectory(src/caoa)
 if(CAOA_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+# Install rules, caoaConfig.cmake and the install test (docs/install.md).
+include(cmake/CaoaInstall.cmake)

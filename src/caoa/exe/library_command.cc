@@ -125,7 +125,7 @@ int RunLibraryMeshError(int argc, char** argv) {
 
 int RunLibraryIndex(int argc, char** argv) {
   CadPoolIndexOptions options;
-  options.models_dir = DefaultModelsDir();
+  options.models_dir = FindModelsDir();
   CLI::App app(
       "Hash, sample and embed every model of a CAD library once (retrieval descriptors, SEM "
       "vectors, OCAM's CAD points) into <library>/caoa_index, which `caoa align` reads",
@@ -134,6 +134,7 @@ int RunLibraryIndex(int argc, char** argv) {
   app.add_option("--models", options.models_dir, "weights folder (default: the shipped models)");
   app.add_option("--threads", options.num_threads, "LibTorch threads (0 = all cores)");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (options.models_dir.empty()) options.models_dir = DefaultModelsDir();
   const CadPoolIndexReport report = BuildCadPoolIndex(options);
   std::printf("indexed %d models in %.1f s (%d unreadable) into %s\n", report.info.models,
               report.info.build_seconds, report.unreadable, report.index_dir.c_str());

@@ -193,7 +193,9 @@ void BindObjects(py::module_& m) {
 void BindPipeline(py::module_& m) {
   BindObjects(m);
   m.def("default_models_dir", &DefaultModelsDir,
-        "The shipped weights: $CAOA_MODELS when set, else the source tree's models/caoa.");
+        "The shipped weights: $CAOA_MODELS when set, else an installed "
+        "<prefix>/share/caoa/models/caoa beside this module, else the source tree's models/caoa "
+        "(docs/install.md); caoa.InputError naming every place searched when none exists.");
   m.def(
       "align",
       [](const py::object& scans, const Path& library, const Path& out, py::kwargs kwargs) {
