@@ -10,9 +10,21 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev libgloo-dev libopenblas0-pthread libopenblas-pthread-dev parallel
   libopen3d-dev libpcl-dev libvtk9-dev libnanoflann-dev libpng-dev nettle-dev
+  chromium
 )
+# `caoa view` bundles three.js from npm at build time and its browser test drives Chromium with
+# puppeteer-core (web/package.json): Node.js and npm, Debian's unless the machine has them.
+command -v npm > /dev/null || PACKAGES+=(nodejs npm)
 
 scripts/install_packages.sh setup "${PACKAGES[@]}"
+
+# web/node_modules from the committed lock file (npm ci), once per lock file.
+if ! cmp -s web/package-lock.json web/node_modules/.caoa-installed-lock 2> /dev/null; then
+  echo "[setup] npm ci in web/"
+  (cd web && npm ci --no-audit --no-fund && cp package-lock.json node_modules/.caoa-installed-lock)
+else
+  echo "[setup] web/node_modules up to date"
+fi
 
 if [ "${1:-}" != "--no-build" ]; then
   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release

@@ -2,7 +2,7 @@
 caoa_add_library(caoa_exe_lib
   SOURCES commands.cc eval_command.cc simulate_command.cc dataset_command.cc
           dataset_synthetic_command.cc align_train_command.cc capcm_command.cc align_command.cc
-          segment_command.cc library_command.cc
+          segment_command.cc library_command.cc view_command.cc
   DEPS caoa_eval caoa_sim caoa_simulate caoa_render caoa_dataset caoa_align caoa_capcm caoa_nn
        caoa_pipeline caoa_segment CLI11::CLI11)
 
@@ -32,4 +32,11 @@ if(CAOA_BUILD_TESTS)
   add_test(NAME caoa_fanout_align_test
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/test_fanout_align.sh $<TARGET_FILE:caoa>)
   set_tests_properties(caoa_fanout_align_test PROPERTIES TIMEOUT 600)
+endif()
+# `caoa view` in a real browser: headless Chromium + puppeteer-core (web/test/, docs/viewer.md);
+# skipped (exit 77) without Chromium, node, web/node_modules or the viewer's script.
+if(CAOA_BUILD_TESTS)
+  add_test(NAME caoa_viewer_browser_test
+           COMMAND ${PROJECT_SOURCE_DIR}/web/test/run_viewer_browser_test.sh $<TARGET_FILE:caoa>)
+  set_tests_properties(caoa_viewer_browser_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()

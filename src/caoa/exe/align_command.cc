@@ -158,6 +158,8 @@ int RunDemo(int argc, char** argv) {
               result.benchmark.Aligned(), result.benchmark.Total(),
               100.0 * result.benchmark.InstanceAverage());
   std::printf("picture: %s\n", result.render_path.c_str());
+  std::printf("viewer: %s\n",
+              result.viewer_path.empty() ? result.viewer_note.c_str() : result.viewer_path.c_str());
   std::printf("total %.1f s\n", timer.ElapsedSeconds());
   return 0;
 }

@@ -9,6 +9,7 @@
 #include "caoa/exe/capcm_command.h"
 #include "caoa/exe/library_command.h"
 #include "caoa/exe/segment_command.h"
+#include "caoa/exe/view_command.h"
 #include "caoa/nn/distributed.h"
 #include "caoa/nn/runtime.h"
 #include "caoa/util/check.h"
@@ -56,6 +57,8 @@ const std::vector<Command>& AllCommands() {
       {"help", "List the subcommands", RunHelp},
       {"demo", "Simulate a small scene, align it with the shipped weights, score it", RunDemo},
       {"align", "Align CAD models to scans: CAOA, or the FPFH / SHOT baselines", RunAlign},
+      {"view", "Interactive 3D pages of an alignment result (three.js, open from file://)",
+       RunView},
       {"benchmark", "Regenerate the paper's Table 1, claims and Table 3 on a simulated world",
        RunBenchmarkCommand},
       {"version", "Print the version and the LibTorch / BLAS runtime", RunVersion},

@@ -8,6 +8,8 @@
 #include "caoa/pipeline/align_job.h"
 #include "caoa/pipeline/segmenter_masks.h"
 #include "caoa/pipeline/shipped_models.h"
+#include "caoa/pipeline/viewer_page.h"
+#include "caoa/pipeline/viewer_script.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 
@@ -47,6 +49,16 @@ DemoResult RunDemoJob(const DemoOptions& options, const std::string& world_dir) 
           JoinPaths(job.out_dir, "scans/" + Basename(job.scans[0]) + "/render.png");
       WriteFileAtomic(JoinPaths(options.work_dir, "benchmark.json"),
                       BenchmarkResultToJson(scored, BenchmarkOptions()));
+      if (*ViewerScriptText() != '\0') {
+        ViewJobOptions viewer;
+        viewer.result_dir = job.out_dir;
+        viewer.scans = {job.scans[0]};
+        viewer.library = job.library;
+        viewer.annotation = JoinPaths(world_dir, "scan2cad/full_annotations.json");
+        result.viewer_path = RunViewJob(viewer).pages.at(0).path;
+      } else {
+        result.viewer_note = "not written: this caoa was built without web/node_modules";
+      }
     }
     rows.emplace_back(segmented ? "CAOA, built-in segmenter masks" : "CAOA, ground-truth masks",
                       scored);

@@ -19,6 +19,9 @@ struct DemoOptions {
 struct DemoResult {
   BenchmarkResult benchmark;  // Ground-truth masks.
   std::string render_path;
+  // The viewer page of the scan (`caoa view`, viewer_page.h), "" when this binary was built
+  // without the viewer's script; `viewer_note` then says why.
+  std::string viewer_path, viewer_note;
   std::string table;  // Markdown (all nine classes).
   double align_seconds = 0.0;
 };
