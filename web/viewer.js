@@ -151,7 +151,7 @@ if (bounds.isEmpty()) bounds.set(new THREE.Vector3(-1, -1, -1), new THREE.Vector
 function frame() {
   const center = bounds.getCenter(new THREE.Vector3());
   const radius = Math.max(bounds.getSize(new THREE.Vector3()).length() / 2, 0.5);
-  const azimuth = THREE.MathUtils.degToRad(-60), elevation = THREE.MathUtils.degToRad(55);
+  const azimuth = THREE.MathUtils.degToRad(-60), elevation = THREE.MathUtils.degToRad(65);
   const distance = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 0.9;
   camera.position.set(center.x + distance * Math.cos(elevation) * Math.cos(azimuth),
                       center.y + distance * Math.cos(elevation) * Math.sin(azimuth),

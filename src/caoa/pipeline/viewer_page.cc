@@ -512,7 +512,8 @@ html, body { margin: 0; height: 100%; font: 13px/1.35 system-ui, sans-serif; col
          border-radius: 4px; padding: 6px 9px; box-shadow: 0 1px 4px rgba(0, 0, 0, 0.15); }
 #summary { top: 8px; left: 8px; right: 8px; font-weight: 600; }
 #layers { top: 44px; left: 8px; display: flex; flex-direction: column; gap: 2px; }
-#objects { top: 170px; left: 8px; bottom: 8px; overflow-y: auto; min-width: 150px; }
+#objects { top: 170px; left: 8px; max-height: calc(100% - 188px); overflow-y: auto;
+           min-width: 150px; }
 #object-list { list-style: none; margin: 0; padding: 0; }
 #object-list li { cursor: pointer; padding: 1px 3px; }
 #object-list li.selected { background: #e4ecf7; }
