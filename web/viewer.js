@@ -57,7 +57,7 @@ function boxLines(corners, color) {
   });
   const geometry = new THREE.BufferGeometry();
   geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
-  return new THREE.LineSegments(geometry, new THREE.LineBasicMaterial({color}));
+  return new THREE.LineSegments(geometry, new THREE.LineBasicMaterial({color, transparent: true}));
 }
 
 // ---- page ----------------------------------------------------------------------------------
@@ -95,12 +95,29 @@ if (data.scan) {
   layers.scan.add(scan);
 }
 
+// Each model's geometry once (CAD frame); objects and annotated models place it by their matrix.
+const geometries = new Map(), wireframes = new Map();
+function modelGeometry(key) {
+  if (!geometries.has(key)) geometries.set(key, meshGeometry(data.models[key]));
+  return geometries.get(key);
+}
+function modelWireframe(key) {
+  if (!wireframes.has(key)) wireframes.set(key, new THREE.WireframeGeometry(modelGeometry(key)));
+  return wireframes.get(key);
+}
+function place(node, matrix) {
+  node.matrixAutoUpdate = false;
+  node.matrix.fromArray(matrix);
+  node.matrixWorldNeedsUpdate = true;
+}
+
 const objectMeshes = [];  // Pickable: one per object with a readable model.
 data.objects.forEach((object) => {
   const color = srgb(object.color);
-  if (object.mesh) {
-    const mesh = new THREE.Mesh(meshGeometry(object.mesh),
+  if (object.has_mesh) {
+    const mesh = new THREE.Mesh(modelGeometry(object.model),
                                 new THREE.MeshLambertMaterial({color, side: THREE.DoubleSide}));
+    place(mesh, object.matrix);
     mesh.name = 'object:' + object.row;
     mesh.userData = {kind: 'object', row: object.row};
     layers.cad.add(mesh);
@@ -125,10 +142,11 @@ if (data.ground_truth) {
   for (const model of data.ground_truth.models) {
     const color = model.aligned ? kPass : kFail;
     let wire;
-    if (model.mesh) {
-      wire = new THREE.LineSegments(new THREE.WireframeGeometry(meshGeometry(model.mesh)),
+    if (model.has_mesh) {
+      wire = new THREE.LineSegments(modelWireframe(model.model),
                                     new THREE.LineBasicMaterial({color, transparent: true,
                                                                  opacity: 0.55}));
+      place(wire, model.matrix);
     } else {
       wire = boxLines(model.box_corners, color);
     }
@@ -143,10 +161,8 @@ if (data.ground_truth) {
 const camera = new THREE.PerspectiveCamera(45, 1, 0.01, 1000);
 camera.up.set(0, 0, 1);  // ScanNet scans are z-up.
 const controls = new OrbitControls(camera, renderer.domElement);
-const bounds = new THREE.Box3();
-(layers.scan.children.length ? layers.scan : layers.cad).traverse((node) => {
-  if (node.geometry) bounds.union(node.geometry.boundingBox || new THREE.Box3());
-});
+scene.updateMatrixWorld(true);
+const bounds = new THREE.Box3().setFromObject(layers.scan.children.length ? layers.scan : layers.cad);
 if (bounds.isEmpty()) bounds.set(new THREE.Vector3(-1, -1, -1), new THREE.Vector3(1, 1, 1));
 function frame() {
   const center = bounds.getCenter(new THREE.Vector3());
@@ -186,11 +202,25 @@ function row(table, name, value, field, state) {
   if (state) cell.className = state;
 }
 
+// The annotated model an object is shown against is drawn black while the object is selected.
+function markTruth(modelIndex) {
+  for (const wire of layers.truth.children) {
+    const model = data.ground_truth.models[wire.userData.model_index];
+    const marked = wire.userData.model_index === modelIndex;
+    wire.material.color.copy(marked ? new THREE.Color(0x000000) : model.aligned ? kPass : kFail);
+    wire.material.opacity = marked ? 1.0 : 0.55;
+  }
+}
+
 let selected = null;
 function select(rowIndex) {
   if (selected !== null) {
     const previous = objectMeshes.find((m) => m.userData.row === selected);
     if (previous) previous.material.emissive.setHex(0x000000);
+  }
+  if (data.ground_truth) {
+    const truth = rowIndex === null ? null : data.objects[rowIndex].truth;
+    markTruth(truth ? truth.model_index : -1);
   }
   selected = rowIndex;
   const panel = document.getElementById('object-panel');
@@ -222,7 +252,7 @@ function select(rowIndex) {
   row(table, 'instance', object.instance_id, 'instance_id');
   if (object.fallback) row(table, 'fallback', 'yes (an unclaimed model slot)', 'fallback');
   for (const [name, value] of Object.entries(object.scores)) row(table, name, fmt(value), name);
-  if (!object.mesh) row(table, 'mesh', 'not in the library', 'mesh');
+  if (!object.has_mesh) row(table, 'mesh', 'not in the library', 'mesh');
   if (data.ground_truth) {
     const truth = object.truth;
     const head = document.createElement('h3');
@@ -234,7 +264,8 @@ function select(rowIndex) {
       row(gt, 'ground truth', 'no annotated model of this class', 'truth', 'fail');
     } else {
       const t = data.thresholds;
-      row(gt, 'annotated model', `#${truth.model_index} ${truth.model}`, 'truth_model');
+      row(gt, 'annotated model', `#${truth.model_index} ${truth.model} (black wireframe)`,
+          'truth_model');
       row(gt, 'counted', truth.counted ? 'yes: aligned (the benchmark matched it)' :
                                          'no: errors against the nearest annotated model of its class',
           'counted', truth.counted ? 'pass' : 'fail');
@@ -353,7 +384,7 @@ window.caoaViewer = {
       a.fromBufferAttribute(position, vertex(0));
       b.fromBufferAttribute(position, vertex(1));
       c.fromBufferAttribute(position, vertex(2));
-      const p = a.add(b).add(c).divideScalar(3).project(camera);
+      const p = a.add(b).add(c).divideScalar(3).applyMatrix4(mesh.matrixWorld).project(camera);
       if (Math.abs(p.x) > 0.98 || Math.abs(p.y) > 0.98 || p.z > 1) continue;
       const x = rect.left + (p.x + 1) / 2 * rect.width, y = rect.top + (1 - p.y) / 2 * rect.height;
       if (pick(x, y) === rowIndex) return {x, y};

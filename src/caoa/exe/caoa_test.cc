@@ -15,6 +15,7 @@
 #include "caoa/pipeline/align_job.h"
 #include "caoa/pipeline/segmenter_masks.h"
 #include "caoa/pipeline/shipped_models.h"
+#include "caoa/pipeline/viewer_script.h"
 #include "caoa/sim/world.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
@@ -138,6 +139,14 @@ TEST(Caoa, DemoAlignsASimulatedSceneWithTheShippedWeights) {
   const std::string picture = dir.File("demo/align/scans/scene9500_00/render.png");
   EXPECT_TRUE(FileExists(picture)) << demo.output;
   EXPECT_TRUE(FileExists(dir.File("demo/benchmark.json")));
+  // The viewer page's path next to the PNG's (docs/viewer.md), when this build has its script.
+  if (*ViewerScriptText() != '\0') {
+    const std::string page = dir.File("demo/align/view/scene9500_00.html");
+    EXPECT_NE(demo.output.find("viewer: " + page), std::string::npos) << demo.output;
+    EXPECT_TRUE(FileExists(page));
+  } else {
+    EXPECT_NE(demo.output.find("viewer: not written"), std::string::npos) << demo.output;
+  }
   // A second run reuses the cached scene.
   const RunResult again = RunCaoa("demo --objects 6 --threads 2 --work " + dir.File("demo"));
   EXPECT_EQ(again.exit_code, 0) << again.output;

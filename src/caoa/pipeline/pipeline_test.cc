@@ -23,6 +23,7 @@
 #include "caoa/pipeline/object_size.h"
 #include "caoa/pipeline/pose_refinement.h"
 #include "caoa/pipeline/segment_job.h"
+#include "caoa/pipeline/viewer_script.h"
 #include "caoa/render/color.h"
 #include "caoa/render/image.h"
 #include "caoa/sim/cad_generator.h"
@@ -93,6 +94,12 @@ TEST_F(PipelineTest, DemoJobAlignsAWorldFolderAndScoresIt) {
   EXPECT_NE(result.table.find("CAOA, ground-truth masks"), std::string::npos) << result.table;
   EXPECT_EQ(result.table.find("segmenter"), std::string::npos) << result.table;
   EXPECT_TRUE(FileExists(result.render_path)) << result.render_path;
+  if (*ViewerScriptText() != '\0') {
+    EXPECT_TRUE(FileExists(result.viewer_path)) << result.viewer_path;
+  } else {
+    EXPECT_TRUE(result.viewer_path.empty());
+    EXPECT_FALSE(result.viewer_note.empty());
+  }
   EXPECT_EQ(ReadFileToString(out.File("benchmark.json")),
             BenchmarkResultToJson(result.benchmark, BenchmarkOptions()));
   options.work_dir.clear();

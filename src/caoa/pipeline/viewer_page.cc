@@ -121,12 +121,37 @@ Json AabbCorners(const Aabb& box) {
                                 (0.5f * box.Extent()).cast<double>()));
 }
 
-TriangleMesh PosedMesh(const TriangleMesh& mesh, const Eigen::Matrix4d& scan_from_cad) {
-  TriangleMesh posed = mesh;
-  posed.vertex_colors.clear();
-  TransformMesh(scan_from_cad, &posed);
-  return posed;
+// A 4x4 matrix as three.js's Matrix4.fromArray takes it: column-major.
+Json MatrixJson(const Eigen::Matrix4d& matrix) {
+  Json json = Json::array();
+  for (int column = 0; column < 4; ++column) {
+    for (int row = 0; row < 4; ++row) json.push_back(matrix(row, column));
+  }
+  return json;
 }
+
+// The page's models: each mesh once, in its CAD frame, for the objects and annotated models that
+// show it (with their own matrices).
+class PageModels {
+ public:
+  explicit PageModels(CadPool* library) : library_(library) {}
+  // Whether the library has the model; adds its mesh to the page the first time.
+  bool Use(const std::string& key) {
+    if (models_.contains(key)) return true;
+    const CadModel* model = library_->Contains(key) ? library_->Model(key) : nullptr;
+    if (model == nullptr) return false;
+    models_[key] = MeshJson(model->mesh, /*with_colors=*/false);
+    return true;
+  }
+  const CadModel* Model(const std::string& key) {
+    return library_->Contains(key) ? library_->Model(key) : nullptr;
+  }
+  Json& json() { return models_; }
+
+ private:
+  CadPool* library_;
+  Json models_ = Json::object();
+};
 
 // ---- alignment.json ----------------------------------------------------------------------------
 
@@ -375,6 +400,7 @@ std::string ViewerSceneJson(const std::string& result_dir, const std::string& sc
     row_truth = TruthOfRows(*annotation, rows, alignment, options.thresholds, &model_aligned);
   }
 
+  PageModels models(&library);
   Json objects = Json::array();
   for (size_t r = 0; r < alignment.objects.size(); ++r) {
     const ObjectAlignment& object = alignment.objects[r];
@@ -390,13 +416,15 @@ std::string ViewerSceneJson(const std::string& result_dir, const std::string& sc
               {"fallback", object.fallback},
               {"color", {color.r, color.g, color.b}},
               {"scores", ScoresJson(object)},
-              {"mesh", nullptr},
+              {"model", key},
+              {"has_mesh", false},
+              {"matrix", MatrixJson(object.scan_from_cad.Matrix())},
               {"completion", nullptr},
               {"context_box", nullptr},
               {"truth", nullptr}};
     const Eigen::Matrix4d scan_from_cad = object.scan_from_cad.Matrix();
-    const CadModel* model = library.Contains(key) ? library.Model(key) : nullptr;
-    if (model != nullptr) o["mesh"] = MeshJson(PosedMesh(model->mesh, scan_from_cad), false);
+    o["has_mesh"] = models.Use(key);
+    const CadModel* model = models.Model(key);
 
     const std::string completion_path =
         JoinPaths(scan_dir, StrCat("completed/instance_", object.instance_id, ".ply"));
@@ -440,7 +468,7 @@ std::string ViewerSceneJson(const std::string& result_dir, const std::string& sc
 
   data["ground_truth"] = nullptr;
   if (annotation != nullptr) {
-    Json models = Json::array();
+    Json truth_models = Json::array();
     int aligned = 0;
     const Eigen::Matrix4d scan_from_world = annotation->world_from_scan.InverseMatrix();
     for (size_t m = 0; m < annotation->aligned_models.size(); ++m) {
@@ -459,19 +487,19 @@ std::string ViewerSceneJson(const std::string& result_dir, const std::string& sc
                 {"sym", SymmetryLabel(truth.sym)},
                 {"aligned", static_cast<bool>(model_aligned[m])},
                 {"prediction_row", prediction_row}};
-      const CadModel* model = library.Contains(truth.Key()) ? library.Model(truth.Key()) : nullptr;
-      if (model != nullptr) {
-        g["mesh"] = MeshJson(PosedMesh(model->mesh, scan_from_cad), false);
-      } else {
+      g["matrix"] = MatrixJson(scan_from_cad);
+      g["has_mesh"] = models.Use(truth.Key());
+      if (!g["has_mesh"].get<bool>()) {
         g["box_corners"] = CornersJson(BoxCorners(scan_from_cad, truth.center, truth.bbox));
       }
-      models.push_back(std::move(g));
+      truth_models.push_back(std::move(g));
     }
-    data["ground_truth"] = {{"aligned", aligned}, {"models", std::move(models)}};
+    data["ground_truth"] = {{"aligned", aligned}, {"models", std::move(truth_models)}};
     info.has_ground_truth = true;
     info.ground_truth_models = static_cast<int>(annotation->aligned_models.size());
     info.ground_truth_aligned = aligned;
   }
+  data["models"] = std::move(models.json());
   if (page != nullptr) *page = info;
   return data.dump();
 }

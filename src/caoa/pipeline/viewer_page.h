@@ -11,14 +11,15 @@
 // scale_percent}; scan (null without --scan): vertices, faces, colors, num_vertices, num_faces,
 // original_vertices, original_faces; objects[] in CSV row order: row, instance_id, label,
 // category, catid_cad, id_cad, sym, fallback, color [r, g, b] (PaletteColor(row), as render.png),
-// scores {...}, mesh (the posed model, null when the library lacks it), completion (null without
-// one), context_box {corners, source: "mask" | "model"} (null without context), truth (null
-// without an annotation or a model of its class; else model_index, model, counted, errors
-// {translation_m, rotation_deg, scale_percent}, pass {translation, rotation, scale}); ground_truth
-// (null without an annotation): aligned, models[] {model_index, model, category, sym, aligned,
-// prediction_row, mesh | box_corners}. Geometry is base64 of little-endian arrays: float32 xyz
-// (scan frame, metres), uint32 triangle indices, uint8 sRGB colours; box corners are 8 xyz
-// (x varies fastest, then y, then z).
+// scores {...}, model (its key), has_mesh (the library has it), matrix (scan_from_cad, 16
+// numbers column-major), completion (null without one), context_box {corners, source: "mask" |
+// "model"} (null without context), truth (null without an annotation or a model of its class; else
+// model_index, model, counted, errors {translation_m, rotation_deg, scale_percent}, pass
+// {translation, rotation, scale}); ground_truth (null without an annotation): aligned, models[]
+// {model_index, model, category, sym, aligned, prediction_row, matrix, has_mesh, box_corners when
+// it has none}; models {key: {vertices, faces}}: each shown mesh once, in its CAD frame. Geometry
+// is base64 of little-endian arrays: float32 xyz (scan frame, metres), uint32 triangle indices,
+// uint8 sRGB colours; box corners are 8 xyz (x varies fastest, then y, then z).
 #pragma once
 
 #include <string>

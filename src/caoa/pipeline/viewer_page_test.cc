@@ -181,7 +181,15 @@ TEST(ViewerPage, DataOfATinyResultHasEveryObjectItsGeometryAndItsErrors) {
   EXPECT_EQ(chair["sym"], "__SYM_NONE");
   EXPECT_EQ(chair["color"], Json({0, 114, 189}));  // PaletteColor(0), as in render.png.
   EXPECT_NEAR(chair["scores"]["retrieval_similarity"].get<double>(), 0.9, 1e-12);
-  EXPECT_EQ(DecodedBytes(chair["mesh"]["vertices"]), 8u * 12u);  // MakeBox: 8 vertices.
+  EXPECT_TRUE(chair["has_mesh"].get<bool>());
+  EXPECT_EQ(chair["model"], kChair);
+  ASSERT_EQ(chair["matrix"].size(), 16u);  // Column-major: the translation is entries 12-14.
+  EXPECT_NEAR(chair["matrix"][12].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(chair["matrix"][13].get<double>(), 1.0, 1e-12);
+  // Each model once, in its CAD frame (MakeBox: 8 vertices, 12 triangles).
+  ASSERT_EQ(data["models"].size(), 2u);
+  EXPECT_EQ(DecodedBytes(data["models"][kChair]["vertices"]), 8u * 12u);
+  EXPECT_EQ(DecodedBytes(data["models"][kChair]["faces"]), 12u * 12u);
   EXPECT_EQ(chair["completion"]["count"], 50);
   EXPECT_EQ(chair["context_box"]["source"], "model");  // The scan has no aggregation.
   EXPECT_EQ(chair["context_box"]["corners"].size(), 24u);
@@ -399,7 +407,7 @@ TEST(ViewerPage, RealSceneWithItsGroundTruthAsTheResult) {
     EXPECT_NEAR(object["truth"]["errors"]["translation_m"].get<double>(), 0.0, 1e-5);
     EXPECT_NEAR(object["truth"]["errors"]["rotation_deg"].get<double>(), 0.0, 0.1);
     EXPECT_NEAR(object["truth"]["errors"]["scale_percent"].get<double>(), 0.0, 1e-4);
-    with_mesh += object["mesh"].is_null() ? 0 : 1;
+    with_mesh += object["has_mesh"].get<bool>() ? 1 : 0;
   }
   int boxes = 0;
   for (const Json& model : data["ground_truth"]["models"]) boxes += model.contains("box_corners");
