@@ -189,7 +189,10 @@ try {
     return {nonWhite: nonWhite / (full.length / 4), distinct: distinct.size, present};
   }, [full, models], alignment.objects.map((_, row) => palette(row)));
 
-  check(stats.nonWhite > 0.1, `screenshot nearly blank: ${(100 * stats.nonWhite).toFixed(1)}% non-white`);
+  // A room's scan fills much of the view; the models alone (a page without --scan) much less.
+  const minNonWhite = counts.layers.includes('scan') ? 0.1 : 0.02;
+  check(stats.nonWhite > minNonWhite,
+        `screenshot nearly blank: ${(100 * stats.nonWhite).toFixed(1)}% non-white`);
   check(stats.distinct > 100, `screenshot has only ${stats.distinct} distinct colours`);
   let coloured = 0, tested = 0;
   for (const row of visibleObjects) {
