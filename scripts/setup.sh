@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs every Debian package caoa needs (idempotent: a no-op when all are present) and builds
-# the project in Release into ./build. Usage: scripts/setup.sh [--no-build]
+# Installs every Debian package caoa needs (idempotent: a no-op when all are present) and the
+# viewer's npm packages (web/, `npm ci`), and builds the project in Release into ./build.
+# Usage: scripts/setup.sh [--no-build]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
