@@ -5,6 +5,9 @@
 
 #include "caoa/exe/commands.h"
 #include "caoa/sim/simulate_job.h"
+#include "caoa/sim/twin_world.h"
+#include "caoa/util/check.h"
+#include "caoa/util/file.h"
 #include "caoa/util/shard.h"
 
 namespace caoa {
@@ -33,6 +36,66 @@ void PrintReport(const SimulateJobOptions& options, const SimulateJobReport& rep
               report.statistics.c_str());
 }
 
+// "id,id,..." or "@file" (one id a line).
+std::vector<std::string> ParseScanList(const std::string& text) {
+  std::string list = text;
+  if (!text.empty() && text[0] == '@') {
+    list = ReadFileToString(text.substr(1));
+    for (char& c : list) {
+      if (c == '\n' || c == '\r') c = ',';
+    }
+  }
+  std::vector<std::string> ids;
+  std::string id;
+  for (const char c : list + ",") {
+    if (c == ',') {
+      if (!id.empty()) ids.push_back(id);
+      id.clear();
+    } else if (c != ' ') {
+      id += c;
+    }
+  }
+  CAOA_CHECK_INPUT(!text.empty() && !ids.empty(), "--scans", "no scan ids in '" << text << "'");
+  return ids;
+}
+
+void PrintTwinReport(const TwinWorldOptions& options, const TwinWorldReport& report) {
+  if (options.dry_run) {
+    std::printf("dry run: %zu layouts (no scanning)\n", report.scans.size());
+  }
+  double seconds = 0;
+  int timed = 0;
+  for (const TwinScanSummary& s : report.scans) {
+    if (s.kept) continue;
+    if (!s.skip_reason.empty()) {
+      std::printf("%s  skipped: %s\n", s.scan_id.c_str(), s.skip_reason.c_str());
+      continue;
+    }
+    seconds += s.seconds;
+    ++timed;
+    std::printf("%s  %2d models + %2d clutter, room %.1f x %.1f m, %6d vertices, %5d segments, "
+                "%.2f s\n",
+                s.scan_id.c_str(), s.models, s.clutter, s.room_width_m, s.room_depth_m,
+                s.vertices, s.segments, s.seconds);
+  }
+  if (timed > 0) {
+    std::printf("%s %d scans in %.1f s (%.2f s per scan)\n",
+                options.dry_run ? "laid out" : "built", timed, seconds, seconds / timed);
+  }
+  for (const auto& [reason, count] : report.skip_counts) {
+    std::printf("skipped (%s): %d\n", reason.c_str(), count);
+  }
+  if (!options.dry_run) {
+    if (report.finalized) {
+      std::printf("finalised %s: %d scans in the merged annotations\n", options.out_dir.c_str(),
+                  report.finalized_scans);
+    } else {
+      std::printf("shard %s done; run the remaining shards, then any shard again with --resume to "
+                  "finalise the annotations\n", options.shard.ToString().c_str());
+    }
+  }
+}
+
 }  // namespace
 
 int RunSimulate(int argc, char** argv) {
@@ -45,7 +108,7 @@ int RunSimulate(int argc, char** argv) {
   CLI::App app("Generate a simulated world in the ScanNet / Scan2CAD / ShapeNet layouts",
                "caoa simulate");
   app.add_option("--out", out, "output folder")->required();
-  app.add_option("--world", world_name, "named world: train, val or tiny (sets the defaults below)");
+  app.add_option("--world", world_name, "named world: train, val, tiny, or twin (the real S2C layouts: --library, --s2c; docs/twin-world.md)");
   app.add_option("--scenes", scenes, "number of scenes (0 = the named world's, 1 without --world)");
   app.add_option("--seed", seed, "world seed (-1 = the named world's, 1 without --world)");
   app.add_option("--first-index", first_index,
@@ -60,8 +123,37 @@ int RunSimulate(int argc, char** argv) {
   app.add_flag("--resume", resume, "keep scenes that are already complete");
   app.add_option("--compare-real", options.compare_real,
                  "folder of real S2C-Completion per-scene JSON files to compare statistics with");
-  app.add_option("--pictures", options.pictures, "PNGs of the first N scenes");
+  app.add_option("--pictures", options.pictures, "PNGs of the first N scenes (twin: of the first N scans built)");
+  TwinWorldOptions twin;
+  std::string twin_scans;
+  app.add_option("--library", twin.library_dir,
+                 "twin: the CAD library of the real layouts (e.g. the real pool, with its index)");
+  app.add_option("--s2c", twin.s2c_dir, "twin: folder of the real S2C-Completion per-scene files");
+  app.add_option("--scannet-meta", twin.scannet_meta_dir,
+                 "twin: folder of scannetv2_train.txt / _val.txt (default <s2c>/../../scannet/meta)");
+  app.add_option("--split", twin.split, "twin: train, val or all (default val)");
+  app.add_option("--scans", twin_scans, "twin: these scans only, id,id,... or @file");
+  std::string real_scans;
+  app.add_option("--real-scans", real_scans,
+                 "twin: folder of real ScanNet scan folders; pictures show the real scan above");
+  app.add_flag("--dry-run", twin.dry_run,
+               "twin: lay out the rooms only (no scanning); writes twin_dry_run.json to --out");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (world_name == "twin") {
+    twin.out_dir = out;
+    twin.shard = ParseShard(shard);
+    twin.resume = resume;
+    if (seed >= 0) twin.seed = static_cast<uint64_t>(seed);
+    if (!twin_scans.empty()) twin.scans = ParseScanList(twin_scans);
+    TwinJobOptions job;
+    job.world = twin;
+    job.pictures = options.pictures;
+    job.real_scans = real_scans;
+    const TwinJobReport report = RunTwinJob(job);
+    PrintTwinReport(twin, report.world);
+    for (const std::string& path : report.pictures) std::printf("wrote %s\n", path.c_str());
+    return 0;
+  }
   options.world = world_name.empty() ? WorldOptions() : NamedWorld(world_name, out);
   options.world.out_dir = out;
   if (scenes > 0) options.world.num_scenes = scenes;

@@ -10,7 +10,7 @@ if(NOT CAOA_OPEN3D_GLOBAL)
   set_target_properties(Open3D::Open3D PROPERTIES IMPORTED_GLOBAL TRUE)
 endif()
 caoa_add_library(caoa_sim
-  SOURCES cad_generator.cc cad_shapes.cc room.cc world.cc runtime_world.cc demo_world.cc
+  SOURCES cad_generator.cc cad_shapes.cc room.cc world.cc twin_world.cc runtime_world.cc demo_world.cc
           ${CAOA_SIM_SCANNER_SOURCES} synthetic_dataset.cc sn_indoor.cc synthetic_builder.cc
   DEPS caoa_dataset)
 # Only scanner_depth.cc and scanner_fusion.cc include Open3D.
@@ -29,3 +29,5 @@ caoa_add_test(caoa_sim_test
           synthetic_dataset_test.cc sn_indoor_test.cc synthetic_builder_test.cc
           runtime_world_test.cc demo_world_test.cc
   DEPS caoa_sim caoa_eval TIMEOUT 900)
+# The ScanNet twin world (twin_world.h): its own test binary, with one real-data test.
+caoa_add_test(caoa_twin_world_test SOURCES twin_world_test.cc DEPS caoa_sim TIMEOUT 300)

@@ -69,4 +69,27 @@ SimulateJobReport RunSimulateJob(const SimulateJobOptions& options) {
   return report;
 }
 
+TwinJobReport RunTwinJob(const TwinJobOptions& options) {
+  CAOA_CHECK_INPUT(options.pictures >= 0, "--pictures", "must be >= 0");
+  CAOA_CHECK_INPUT(options.real_scans.empty() || DirectoryExists(options.real_scans),
+                   options.real_scans, "--real-scans: folder not found");
+  TwinJobReport report;
+  report.world = GenerateTwinWorld(options.world);
+  if (options.world.dry_run || options.pictures == 0) return report;
+  const std::string dir = JoinPaths(options.world.out_dir, "pictures");
+  for (const TwinScanSummary& scan : report.world.scans) {
+    if (static_cast<int>(report.pictures.size()) >= options.pictures) break;
+    if (!scan.skip_reason.empty()) continue;
+    const std::string real = options.real_scans.empty()
+                                 ? std::string()
+                                 : JoinPaths(options.real_scans, scan.scan_id);
+    CreateDirectories(dir);
+    const std::string path = JoinPaths(dir, scan.scan_id + "_twin.png");
+    WritePng(path, RenderTwinScan(JoinPaths(options.world.out_dir, "scans/" + scan.scan_id),
+                                  DirectoryExists(real) ? real : ""));
+    report.pictures.push_back(path);
+  }
+  return report;
+}
+
 }  // namespace caoa

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "caoa/sim/twin_world.h"
 #include "caoa/sim/world.h"
 
 namespace caoa {
@@ -30,5 +31,19 @@ struct SimulateJobReport {
 // last shard found all scenes present), finalises the annotations and computes the statistics.
 // The real annotation is read first: a wrong compare_real stops the job before the simulation.
 SimulateJobReport RunSimulateJob(const SimulateJobOptions& options);
+
+// `caoa simulate --world twin`: the twin world (twin_world.h), then PNGs of the first `pictures`
+// scans this run built (<out>/pictures/<scan>_twin.png), each above the real scan of the same id
+// where `real_scans` (a folder of ScanNet scan folders, e.g. ../shared/data/real/scannet) has it.
+struct TwinJobOptions {
+  TwinWorldOptions world;
+  int pictures = 0;
+  std::string real_scans;
+};
+struct TwinJobReport {
+  TwinWorldReport world;
+  std::vector<std::string> pictures;
+};
+TwinJobReport RunTwinJob(const TwinJobOptions& options);
 
 }  // namespace caoa

@@ -1,6 +1,7 @@
 #include "caoa/sim/world_pictures.h"
 
 #include <map>
+#include <set>
 
 #include "caoa/io/scannet.h"
 #include "caoa/render/color.h"
@@ -9,6 +10,7 @@
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
+#include "caoa/util/random.h"
 
 namespace caoa {
 
@@ -86,6 +88,80 @@ Image RenderCadLibraryOverview(const std::string& library_root, int per_category
   montage.columns = per_category * 2;
   montage.caption_scale = 1;
   montage.title = "Simulated CAD library (ShapeNet frame: +Y up, front -Z)";
+  return Compose(images, captions, montage);
+}
+
+namespace {
+
+Vector3f UnitColor(Rgb c) { return Vector3f(c.r, c.g, c.b) / 255.0f; }
+
+// Vertex colours by aggregation group (stuff grey, unlabelled dark) and by segment.
+TriangleMesh ColoredByInstance(const ScanNetScene& scan) {
+  TriangleMesh mesh = scan.mesh;
+  mesh.vertex_colors.assign(mesh.NumVertices(), Vector3f::Constant(0.15f));
+  for (size_t v = 0; v < mesh.NumVertices(); ++v) {
+    const int i = scan.instances.vertex_instance.empty() ? -1 : scan.instances.vertex_instance[v];
+    if (i < 0) continue;
+    const ScanInstance& instance = scan.instances.instances[i];
+    mesh.vertex_colors[v] = instance.nostuff_index < 0 ? UnitColor(colors::kLightGray)
+                                                       : UnitColor(PaletteColor(instance.nostuff_index));
+  }
+  return mesh;
+}
+
+TriangleMesh ColoredBySegment(const ScanNetScene& scan) {
+  TriangleMesh mesh = scan.mesh;
+  mesh.vertex_colors.assign(mesh.NumVertices(), Vector3f::Constant(0.15f));
+  for (size_t v = 0; v < mesh.NumVertices() && v < scan.segmentation.seg_indices.size(); ++v) {
+    const uint64_t h = MixBits(static_cast<uint64_t>(scan.segmentation.seg_indices[v]));
+    mesh.vertex_colors[v] = UnitColor(PaletteColor(static_cast<int>(h % 1000)));
+  }
+  return mesh;
+}
+
+}  // namespace
+
+Image RenderTwinScan(const std::string& twin_scene_dir, const std::string& real_scene_dir) {
+  const ScanNetScene twin = ReadScanNetScene(twin_scene_dir);
+  const Eigen::Matrix4d aligned_from_raw =
+      twin.meta.axis_alignment ? *twin.meta.axis_alignment : Eigen::Matrix4d::Identity();
+  std::vector<const ScanNetScene*> rows;
+  ScanNetScene real;
+  if (!real_scene_dir.empty()) {
+    real = ReadScanNetScene(real_scene_dir);
+    rows.push_back(&real);
+  }
+  rows.push_back(&twin);
+  Aabb bounds;
+  for (const ScanNetScene* scan : rows) {
+    TriangleMesh mesh = scan->mesh;
+    TransformMesh(aligned_from_raw, &mesh);
+    bounds.Extend(Aabb::FromPoints(mesh.vertices));
+  }
+  const Camera camera = AutoFrame(bounds, 30.0f, 60.0f, 560, 440);
+  std::vector<Image> images;
+  std::vector<std::string> captions;
+  for (const ScanNetScene* scan : rows) {
+    const std::string who = scan == &twin ? "twin" : "real";
+    const int groups = static_cast<int>(scan->aggregation.seg_groups.size());
+    std::set<int> segments(scan->segmentation.seg_indices.begin(), scan->segmentation.seg_indices.end());
+    const std::vector<std::pair<TriangleMesh, std::string>> views = {
+        {scan->mesh, StrCat(who, ": ", scan->mesh.NumVertices(), " vertices")},
+        {ColoredByInstance(*scan), StrCat(who, ": ", groups, " aggregation groups")},
+        {ColoredBySegment(*scan), StrCat(who, ": ", segments.size(), " segments")}};
+    for (const auto& [mesh, caption] : views) {
+      TriangleMesh aligned = mesh;
+      TransformMesh(aligned_from_raw, &aligned);
+      RenderScene scene;
+      scene.AddMeshWithVertexColors(aligned);
+      images.push_back(scene.Render(camera));
+      captions.push_back(caption);
+    }
+  }
+  MontageOptions montage;
+  montage.columns = 3;
+  montage.title = twin.scene_id + (rows.size() > 1 ? ": real (top) vs twin (bottom), same viewpoint"
+                                                   : ": twin scan");
   return Compose(images, captions, montage);
 }
 

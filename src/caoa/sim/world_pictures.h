@@ -21,4 +21,10 @@ Image RenderCadLibraryOverview(const std::string& library_root, int per_category
 std::vector<std::string> WriteWorldPictures(const WorldOptions& world,
                                             const std::vector<SceneSummary>& summaries, int count);
 
+// A twin scan (`caoa simulate --world twin`, twin_world.h) in a row of views from one bird's-eye
+// viewpoint, in the twin's axis-aligned frame: colours, ground-truth instances (the aggregation,
+// one colour per group, wall and floor grey) and segments. With `real_scene_dir` (the real scan of
+// the same id, which shares the raw frame), the real scan's three views in a first row.
+Image RenderTwinScan(const std::string& twin_scene_dir, const std::string& real_scene_dir = "");
+
 }  // namespace caoa
