@@ -63,7 +63,7 @@ void PrintTwinReport(const TwinWorldOptions& options, const TwinWorldReport& rep
   if (options.dry_run) {
     std::printf("dry run: %zu layouts (no scanning)\n", report.scans.size());
   }
-  double seconds = 0;
+  double seconds = 0, cpu = 0;
   int timed = 0;
   for (const TwinScanSummary& s : report.scans) {
     if (s.kept) continue;
@@ -72,15 +72,23 @@ void PrintTwinReport(const TwinWorldOptions& options, const TwinWorldReport& rep
       continue;
     }
     seconds += s.seconds;
+    cpu += s.cpu_seconds;
     ++timed;
-    std::printf("%s  %2d models + %2d clutter, room %.1f x %.1f m, %6d vertices, %5d segments, "
-                "%.2f s\n",
-                s.scan_id.c_str(), s.models, s.clutter, s.room_width_m, s.room_depth_m,
-                s.vertices, s.segments, s.seconds);
+    if (options.dry_run) {
+      std::printf("%s  %2d models + %2d clutter, room %.1f x %.1f m\n", s.scan_id.c_str(), s.models,
+                  s.clutter, s.room_width_m, s.room_depth_m);
+      continue;
+    }
+    std::printf(
+        "%s  %2d models + %2d clutter, room %.1f x %.1f m, %6d vertices, %5d segments, "
+        "%.2f s (%.2f s CPU)\n",
+        s.scan_id.c_str(), s.models, s.clutter, s.room_width_m, s.room_depth_m, s.vertices,
+        s.segments, s.seconds, s.cpu_seconds);
   }
   if (timed > 0) {
-    std::printf("%s %d scans in %.1f s (%.2f s per scan)\n",
-                options.dry_run ? "laid out" : "built", timed, seconds, seconds / timed);
+    std::printf("%s %d scans in %.1f s (%.2f s per scan; CPU %.2f s per scan)\n",
+                options.dry_run ? "laid out" : "built", timed, seconds, seconds / timed,
+                cpu / timed);
   }
   for (const auto& [reason, count] : report.skip_counts) {
     std::printf("skipped (%s): %d\n", reason.c_str(), count);
@@ -90,8 +98,10 @@ void PrintTwinReport(const TwinWorldOptions& options, const TwinWorldReport& rep
       std::printf("finalised %s: %d scans in the merged annotations\n", options.out_dir.c_str(),
                   report.finalized_scans);
     } else {
-      std::printf("shard %s done; run the remaining shards, then any shard again with --resume to "
-                  "finalise the annotations\n", options.shard.ToString().c_str());
+      std::printf(
+          "shard %s done; run the remaining shards, then any shard again with --resume to "
+          "finalise the annotations\n",
+          options.shard.ToString().c_str());
     }
   }
 }
@@ -108,7 +118,9 @@ int RunSimulate(int argc, char** argv) {
   CLI::App app("Generate a simulated world in the ScanNet / Scan2CAD / ShapeNet layouts",
                "caoa simulate");
   app.add_option("--out", out, "output folder")->required();
-  app.add_option("--world", world_name, "named world: train, val, tiny, or twin (the real S2C layouts: --library, --s2c; docs/twin-world.md)");
+  app.add_option("--world", world_name,
+                 "named world: train, val, tiny, or twin (the real S2C layouts: --library, --s2c; "
+                 "docs/twin-world.md)");
   app.add_option("--scenes", scenes, "number of scenes (0 = the named world's, 1 without --world)");
   app.add_option("--seed", seed, "world seed (-1 = the named world's, 1 without --world)");
   app.add_option("--first-index", first_index,
@@ -123,14 +135,16 @@ int RunSimulate(int argc, char** argv) {
   app.add_flag("--resume", resume, "keep scenes that are already complete");
   app.add_option("--compare-real", options.compare_real,
                  "folder of real S2C-Completion per-scene JSON files to compare statistics with");
-  app.add_option("--pictures", options.pictures, "PNGs of the first N scenes (twin: of the first N scans built)");
+  app.add_option("--pictures", options.pictures,
+                 "PNGs of the first N scenes (twin: of the first N scans built)");
   TwinWorldOptions twin;
   std::string twin_scans;
   app.add_option("--library", twin.library_dir,
                  "twin: the CAD library of the real layouts (e.g. the real pool, with its index)");
   app.add_option("--s2c", twin.s2c_dir, "twin: folder of the real S2C-Completion per-scene files");
-  app.add_option("--scannet-meta", twin.scannet_meta_dir,
-                 "twin: folder of scannetv2_train.txt / _val.txt (default <s2c>/../../scannet/meta)");
+  app.add_option(
+      "--scannet-meta", twin.scannet_meta_dir,
+      "twin: folder of scannetv2_train.txt / _val.txt (default <s2c>/../../scannet/meta)");
   app.add_option("--split", twin.split, "twin: train, val or all (default val)");
   app.add_option("--scans", twin_scans, "twin: these scans only, id,id,... or @file");
   std::string real_scans;

@@ -80,9 +80,8 @@ TwinJobReport RunTwinJob(const TwinJobOptions& options) {
   for (const TwinScanSummary& scan : report.world.scans) {
     if (static_cast<int>(report.pictures.size()) >= options.pictures) break;
     if (!scan.skip_reason.empty()) continue;
-    const std::string real = options.real_scans.empty()
-                                 ? std::string()
-                                 : JoinPaths(options.real_scans, scan.scan_id);
+    const std::string real =
+        options.real_scans.empty() ? std::string() : JoinPaths(options.real_scans, scan.scan_id);
     CreateDirectories(dir);
     const std::string path = JoinPaths(dir, scan.scan_id + "_twin.png");
     WritePng(path, RenderTwinScan(JoinPaths(options.world.out_dir, "scans/" + scan.scan_id),

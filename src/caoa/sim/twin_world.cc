@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <exception>
 #include <set>
 #include <sstream>
@@ -273,14 +274,19 @@ void AddClutter(const TwinWorldOptions& options, int count, std::vector<Footprin
     }
   }
   for (int k = 0; k < count; ++k) {
-    const TwinClutterShape& shape = shapes[rng->UniformInt(0, static_cast<int>(shapes.size()) - 1)];
-    const double j = options.clutter.size_jitter;
-    const Eigen::Vector3d size =
-        Eigen::Vector3d(shape.long_m, shape.short_m, shape.height_m) * rng->Uniform(1 - j, 1 + j);
-    const bool small = size.z() <= 0.6 && size.x() <= 1.0;
-    const bool on_support =
-        small && !supports.empty() && rng->Bernoulli(options.clutter.on_support_share);
+    const TwinClutterShape* shape = nullptr;
+    Eigen::Vector3d size;
+    bool small = false, on_support = false;
     for (int attempt = 0; attempt < options.clutter.max_attempts; ++attempt) {
+      // A new shape every 10 attempts: a tight room may have no place for the first one.
+      if (attempt % 10 == 0) {
+        shape = &shapes[rng->UniformInt(0, static_cast<int>(shapes.size()) - 1)];
+        const double j = options.clutter.size_jitter;
+        size = Eigen::Vector3d(shape->long_m, shape->short_m, shape->height_m) *
+               rng->Uniform(1 - j, 1 + j);
+        small = size.z() <= 0.6 && size.x() <= 1.0;
+        on_support = small && !supports.empty() && rng->Bernoulli(options.clutter.on_support_share);
+      }
       Footprint f;
       f.half = 0.5 * size.head<2>();
       int support = -1;
@@ -331,10 +337,10 @@ void AddClutter(const TwinWorldOptions& options, int count, std::vector<Footprin
       if (!free) continue;
       PlacedObject object;
       object.annotated = false;
-      object.label = shape.label;
+      object.label = shape->label;
       object.color = PaletteColor(rng);
       object.support_index = support;
-      const std::string label = shape.label;
+      const std::string label = shape->label;
       TriangleMesh mesh =
           label == "trashcan" || label == "laundry basket"
               ? MakeCylinderZ(Vector3f::Zero(), static_cast<float>(0.25 * (size.x() + size.y())),
@@ -366,9 +372,12 @@ Json RecordJson(const TwinScanSummary& s) {
   }
   json["models"] = s.models;
   json["clutter"] = s.clutter;
+  json["clutter_planned"] = s.clutter_planned;
+  json["ids_needed"] = s.ids_needed;
   json["vertices"] = s.vertices;
   json["segments"] = s.segments;
   json["groups"] = s.groups;
+  json["empty_groups"] = s.empty_groups;
   json["room_width_m"] = s.room_width_m;
   json["room_depth_m"] = s.room_depth_m;
   return json;
@@ -772,11 +781,14 @@ TwinWorldReport GenerateTwinWorld(const TwinWorldOptions& options) {
       continue;
     }
     Timer timer;
+    const std::clock_t cpu_start = std::clock();
     const uint64_t seed = DeriveSeed(options.seed, "twin:" + id);
     TwinLayout layout = BuildTwinLayout(RealS2cPath(options.s2c_dir, id), index, options, seed);
     summary.skip_reason = layout.skip_reason;
     summary.models = layout.num_models;
     summary.clutter = static_cast<int>(layout.room.objects.size()) - layout.num_models;
+    summary.clutter_planned = layout.clutter_planned;
+    summary.ids_needed = layout.ids_needed;
     summary.room_width_m = layout.room.interior.Extent().x();
     summary.room_depth_m = layout.room.interior.Extent().y();
     if (!options.dry_run) {
@@ -790,6 +802,7 @@ TwinWorldReport GenerateTwinWorld(const TwinWorldOptions& options) {
           summary.segments = static_cast<int>(
               std::set<int>(scene.scan.seg_indices.begin(), scene.scan.seg_indices.end()).size());
           summary.groups = static_cast<int>(scene.aggregation.seg_groups.size());
+          summary.empty_groups = scene.empty_groups;
         } catch (const std::exception& e) {
           LOG(WARNING) << "twin " << id << " skipped: " << e.what();
           summary.skip_reason = "scan failed";
@@ -802,6 +815,7 @@ TwinWorldReport GenerateTwinWorld(const TwinWorldOptions& options) {
       dry.push_back(row);
     }
     summary.seconds = timer.ElapsedSeconds();
+    summary.cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
     if (!summary.skip_reason.empty()) ++report.skip_counts[summary.skip_reason];
     report.scans.push_back(summary);
     progress.Advance(1, summary.skip_reason.empty()

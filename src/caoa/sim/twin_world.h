@@ -41,7 +41,7 @@ struct TwinClutterOptions {
   double per_model = 0.78;        // Clutter instances per CAD model of the layout.
   double on_support_share = 0.6;  // Small clutter on a table / cabinet / shelf top, else floor.
   double size_jitter = 0.2;       // Each size is scaled by U(1 - j, 1 + j).
-  int max_attempts = 30;          // Placement tries per clutter object.
+  int max_attempts = 30;          // Placement tries per clutter object (a new shape every 10).
   void Check() const;
 };
 
@@ -135,8 +135,11 @@ struct TwinScanSummary {
   std::string skip_reason;  // Empty: built.
   bool kept = false;        // Done by an earlier run (--resume).
   int models = 0, clutter = 0, vertices = 0, segments = 0, groups = 0;
+  int clutter_planned = 0, ids_needed = 0;  // TwinLayout's.
+  int empty_groups = 0;                     // TwinScene's.
   double room_width_m = 0, room_depth_m = 0;
-  double seconds = 0;
+  double seconds = 0;      // Wall clock.
+  double cpu_seconds = 0;  // CPU time of the process over the scan (all threads).
 };
 
 struct TwinWorldReport {

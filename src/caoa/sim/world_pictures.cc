@@ -103,8 +103,9 @@ TriangleMesh ColoredByInstance(const ScanNetScene& scan) {
     const int i = scan.instances.vertex_instance.empty() ? -1 : scan.instances.vertex_instance[v];
     if (i < 0) continue;
     const ScanInstance& instance = scan.instances.instances[i];
-    mesh.vertex_colors[v] = instance.nostuff_index < 0 ? UnitColor(colors::kLightGray)
-                                                       : UnitColor(PaletteColor(instance.nostuff_index));
+    mesh.vertex_colors[v] = instance.nostuff_index < 0
+                                ? UnitColor(colors::kLightGray)
+                                : UnitColor(PaletteColor(instance.nostuff_index));
   }
   return mesh;
 }
@@ -139,12 +140,26 @@ Image RenderTwinScan(const std::string& twin_scene_dir, const std::string& real_
     bounds.Extend(Aabb::FromPoints(mesh.vertices));
   }
   const Camera camera = AutoFrame(bounds, 30.0f, 60.0f, 560, 440);
+  // Seen from above, a ceiling hides the room: faces within 0.15 m of the top are left out.
+  const float cut_z = bounds.max.z() - 0.15f;
+  auto without_ceiling = [cut_z](TriangleMesh mesh) {
+    std::vector<Vector3i> kept;
+    for (const Vector3i& f : mesh.faces) {
+      if (mesh.vertices[f[0]].z() < cut_z || mesh.vertices[f[1]].z() < cut_z ||
+          mesh.vertices[f[2]].z() < cut_z) {
+        kept.push_back(f);
+      }
+    }
+    mesh.faces = std::move(kept);
+    return mesh;
+  };
   std::vector<Image> images;
   std::vector<std::string> captions;
   for (const ScanNetScene* scan : rows) {
     const std::string who = scan == &twin ? "twin" : "real";
     const int groups = static_cast<int>(scan->aggregation.seg_groups.size());
-    std::set<int> segments(scan->segmentation.seg_indices.begin(), scan->segmentation.seg_indices.end());
+    std::set<int> segments(scan->segmentation.seg_indices.begin(),
+                           scan->segmentation.seg_indices.end());
     const std::vector<std::pair<TriangleMesh, std::string>> views = {
         {scan->mesh, StrCat(who, ": ", scan->mesh.NumVertices(), " vertices")},
         {ColoredByInstance(*scan), StrCat(who, ": ", groups, " aggregation groups")},
@@ -153,7 +168,7 @@ Image RenderTwinScan(const std::string& twin_scene_dir, const std::string& real_
       TriangleMesh aligned = mesh;
       TransformMesh(aligned_from_raw, &aligned);
       RenderScene scene;
-      scene.AddMeshWithVertexColors(aligned);
+      scene.AddMeshWithVertexColors(without_ceiling(std::move(aligned)));
       images.push_back(scene.Render(camera));
       captions.push_back(caption);
     }
