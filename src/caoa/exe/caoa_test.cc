@@ -212,6 +212,25 @@ TEST(Caoa, AlignRefusesBadInputsWithTheirNames) {
   EXPECT_NE(bad_limit.output.find("--max-scan-vertices"), std::string::npos) << bad_limit.output;
 }
 
+TEST(Caoa, SimulateTwinRefusesBadInputsWithTheirNames) {
+  ScopedTempDir dir;
+  CreateDirectories(dir.File("s2c"));
+  const std::string twin = "simulate --world twin --out " + dir.File("out");
+  const RunResult no_library =
+      RunCaoa(twin + " --library " + dir.File("nope") + " --s2c " + dir.File("s2c"));
+  EXPECT_EQ(no_library.exit_code, 2) << no_library.output;
+  EXPECT_NE(no_library.output.find(dir.File("nope")), std::string::npos) << no_library.output;
+  const RunResult bad_split =
+      RunCaoa(twin + " --library " + dir.path() + " --s2c " + dir.File("s2c") + " --split test");
+  EXPECT_EQ(bad_split.exit_code, 2) << bad_split.output;
+  EXPECT_NE(bad_split.output.find("--split"), std::string::npos) << bad_split.output;
+  const RunResult unknown_scan = RunCaoa(twin + " --library " + dir.path() + " --s2c " +
+                                         dir.File("s2c") + " --scans scene0001_00");
+  EXPECT_EQ(unknown_scan.exit_code, 2) << unknown_scan.output;
+  EXPECT_NE(unknown_scan.output.find("s2c_v2_completion_scene0001_00.json"), std::string::npos)
+      << unknown_scan.output;
+}
+
 // Every documented ablation flag of `caoa align`, alone and combined, runs with the shipped
 // weights of a fresh checkout (models/caoa) on the demo world.
 TEST(Caoa, AlignRunsEveryAblationFlagWithTheShippedWeights) {
