@@ -56,25 +56,36 @@ std::set<std::string> ReadIdList(const std::string& path) {
   return ids;
 }
 
-// The raw ScanNet label a CAD category's instance gets (as the procedural rooms name them).
-std::string LabelOfCategory(const std::string& category) {
-  static const std::map<std::string, std::string> kLabels = {{"chair", "chair"},
-                                                             {"table", "table"},
-                                                             {"sofa", "couch"},
-                                                             {"cabinet", "cabinet"},
-                                                             {"bookshelf", "bookshelf"},
-                                                             {"display", "tv"},
-                                                             {"trashbin", "trash can"},
-                                                             {"bathtub", "bathtub"},
-                                                             {"bed", "bed"},
-                                                             {"file_cabinet", "file cabinet"},
-                                                             {"lamp", "lamp"},
-                                                             {"box", "box"},
-                                                             {"bag", "bag"},
-                                                             {"printer", "printer"},
-                                                             {"washer", "washing machine"}};
-  const auto it = kLabels.find(category);
-  return it == kLabels.end() ? "object" : it->second;
+// The raw ScanNet label of a model's instance: by synset for the kinds of the "other" group (the
+// labels the real scene0000_00 gives its sink, microwave and guitar), else by caoa category (as
+// the procedural rooms name them), else "object".
+std::string LabelOfModel(const std::string& synset, const std::string& category) {
+  static const std::map<std::string, std::string> kBySynset = {
+      {"02828884", "bench"},    {"02876657", "bottle"},     {"02880940", "bowl"},
+      {"02946921", "can"},      {"02954340", "hat"},        {"03046257", "clock"},
+      {"03085013", "keyboard"}, {"03207941", "dishwasher"}, {"03325088", "sink"},
+      {"03467517", "guitar"},   {"03593526", "vase"},       {"03642806", "laptop"},
+      {"03691459", "speaker"},  {"03761084", "microwave"},  {"03790512", "bicycle"},
+      {"03928116", "piano"},    {"03938244", "pillow"},     {"03991062", "plant"},
+      {"04330267", "stove"},    {"04401088", "telephone"}};
+  static const std::map<std::string, std::string> kByCategory = {{"chair", "chair"},
+                                                                 {"table", "table"},
+                                                                 {"sofa", "couch"},
+                                                                 {"cabinet", "cabinet"},
+                                                                 {"bookshelf", "bookshelf"},
+                                                                 {"display", "tv"},
+                                                                 {"trashbin", "trash can"},
+                                                                 {"bathtub", "bathtub"},
+                                                                 {"bed", "bed"},
+                                                                 {"file_cabinet", "file cabinet"},
+                                                                 {"lamp", "lamp"},
+                                                                 {"box", "box"},
+                                                                 {"bag", "bag"},
+                                                                 {"printer", "printer"},
+                                                                 {"washer", "washing machine"}};
+  if (const auto it = kBySynset.find(synset); it != kBySynset.end()) return it->second;
+  const auto it = kByCategory.find(category);
+  return it == kByCategory.end() ? "object" : it->second;
 }
 
 Vector3f PaletteColor(Rng* rng) {
@@ -616,7 +627,7 @@ TwinLayout BuildTwinLayout(const std::string& s2c_path,
     PlacedObject object;
     object.library_index = i;
     object.annotated = true;
-    object.label = LabelOfCategory(layout.models[i].category);
+    object.label = LabelOfModel(layout.models[i].synset, layout.models[i].category);
     object.color = PaletteColor(&rng);
     if (layout.models[i].category == "display") object.color = Vector3f(0.08f, 0.08f, 0.09f);
     object.room_from_cad = room_from_raw * raw_from_cad[i];
