@@ -150,6 +150,11 @@ int RunSimulate(int argc, char** argv) {
   std::string real_scans;
   app.add_option("--real-scans", real_scans,
                  "twin: folder of real ScanNet scan folders; pictures show the real scan above");
+  std::vector<double> deviation;
+  app.add_option("--deviation", deviation,
+                 "twin: scanned objects deviate from their annotation: translation sigma (m), "
+                 "yaw sigma (deg), log-scale sigma; default 0 0 0 (off)")
+      ->expected(3);
   app.add_flag("--dry-run", twin.dry_run,
                "twin: lay out the rooms only (no scanning); writes twin_dry_run.json to --out");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
@@ -159,6 +164,11 @@ int RunSimulate(int argc, char** argv) {
     twin.resume = resume;
     if (seed >= 0) twin.seed = static_cast<uint64_t>(seed);
     if (!twin_scans.empty()) twin.scans = ParseScanList(twin_scans);
+    if (deviation.size() == 3) {
+      twin.deviation.translation_sigma_m = deviation[0];
+      twin.deviation.yaw_sigma_deg = deviation[1];
+      twin.deviation.scale_sigma = deviation[2];
+    }
     TwinJobOptions job;
     job.world = twin;
     job.pictures = options.pictures;

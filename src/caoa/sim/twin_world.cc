@@ -373,6 +373,30 @@ void AddClutter(const TwinWorldOptions& options, int count, std::vector<Footprin
   }
 }
 
+// The scanned object's placement, deviated from the annotated one about the bottom centre of its
+// box: turned about the vertical, shifted horizontally, scaled per CAD axis.
+Eigen::Matrix4d DeviatedPlacement(const Eigen::Matrix4d& room_from_cad, const CadModel& model,
+                                  const TwinDeviationOptions& deviation, Rng* rng) {
+  const Eigen::Vector3d bottom_cad =
+      model.bbox_center.cast<double>() - Eigen::Vector3d(0, model.bbox_half_extent.y(), 0);
+  Eigen::Matrix4d scale = Eigen::Matrix4d::Identity();
+  for (int axis = 0; axis < 3; ++axis) {
+    scale(axis, axis) = std::exp(rng->Normal(0.0, deviation.scale_sigma));
+  }
+  Eigen::Matrix4d to_bottom = Eigen::Matrix4d::Identity(),
+                  from_bottom = Eigen::Matrix4d::Identity();
+  to_bottom.topRightCorner<3, 1>() = bottom_cad;
+  from_bottom.topRightCorner<3, 1>() = -bottom_cad;
+  const Eigen::Vector3d bottom_room = (room_from_cad * bottom_cad.homogeneous()).head<3>();
+  Eigen::Matrix4d about = Eigen::Matrix4d::Identity(), back = Eigen::Matrix4d::Identity();
+  about.topRightCorner<3, 1>() = bottom_room;
+  back.topRightCorner<3, 1>() = -bottom_room;
+  Eigen::Matrix4d shift = RotationZ4(rng->Normal(0.0, deviation.yaw_sigma_deg * M_PI / 180));
+  shift(0, 3) = rng->Normal(0.0, deviation.translation_sigma_m);
+  shift(1, 3) = rng->Normal(0.0, deviation.translation_sigma_m);
+  return about * shift * back * room_from_cad * to_bottom * scale * from_bottom;
+}
+
 bool IsStuff(const std::string& label) { return DefaultStuffLabels().count(label) > 0; }
 
 Json RecordJson(const TwinScanSummary& s) {
@@ -438,6 +462,14 @@ void TwinClutterOptions::Check() const {
   CAOA_CHECK_INPUT(max_attempts >= 1, "clutter.max_attempts", "must be >= 1");
 }
 
+void TwinDeviationOptions::Check() const {
+  CAOA_CHECK_INPUT(translation_sigma_m >= 0 && translation_sigma_m < 1, "deviation.translation",
+                   "must be in [0, 1) m");
+  CAOA_CHECK_INPUT(yaw_sigma_deg >= 0 && yaw_sigma_deg < 90, "deviation.yaw",
+                   "must be in [0, 90) deg");
+  CAOA_CHECK_INPUT(scale_sigma >= 0 && scale_sigma < 1, "deviation.scale", "must be in [0, 1)");
+}
+
 ScanOptions TwinScanDefaults() {
   ScanOptions scan;
   scan.output_vertex_spacing_m = 0.035;
@@ -469,6 +501,7 @@ void TwinWorldOptions::Check() const {
   CAOA_CHECK_INPUT(frames_per_m2 > 0 && min_frames >= 1 && max_frames >= min_frames, "frames",
                    "need frames_per_m2 > 0 and 1 <= min_frames <= max_frames");
   clutter.Check();
+  deviation.Check();
   scan.Check();
 }
 
@@ -622,6 +655,8 @@ TwinLayout BuildTwinLayout(const std::string& s2c_path,
     room.walls.push_back(wall);
   }
   room.has_ceiling = rng.Bernoulli(options.ceiling_probability);
+  // Its own generator, so that the deviation leaves every other draw as it is.
+  Rng deviation_rng(DeriveSeed(seed, "deviation"));
   std::vector<Footprint> footprints;
   for (int i = 0; i < layout.num_models; ++i) {
     PlacedObject object;
@@ -631,6 +666,10 @@ TwinLayout BuildTwinLayout(const std::string& s2c_path,
     object.color = PaletteColor(&rng);
     if (layout.models[i].category == "display") object.color = Vector3f(0.08f, 0.08f, 0.09f);
     object.room_from_cad = room_from_raw * raw_from_cad[i];
+    if (options.deviation.Enabled()) {
+      object.room_from_cad = DeviatedPlacement(object.room_from_cad, layout.models[i],
+                                               options.deviation, &deviation_rng);
+    }
     footprints.push_back(FootprintOfModel(object.room_from_cad, layout.models[i]));
     room.objects.push_back(std::move(object));
   }
@@ -871,6 +910,10 @@ TwinWorldReport GenerateTwinWorld(const TwinWorldOptions& options) {
                      {"built", built},
                      {"skip_counts", counts},
                      {"clutter_per_model", options.clutter.per_model},
+                     {"deviation",
+                      {{"translation_sigma_m", options.deviation.translation_sigma_m},
+                       {"yaw_sigma_deg", options.deviation.yaw_sigma_deg},
+                       {"scale_sigma", options.deviation.scale_sigma}}},
                      {"vertex_spacing_m", options.scan.output_vertex_spacing_m},
                      {"tsdf_voxel_m", options.scan.tsdf_voxel_m}});
   return report;

@@ -53,6 +53,19 @@ struct TwinClutterShape {
 };
 const std::vector<TwinClutterShape>& TwinClutterShapes();
 
+// Off by default (the scanned objects are the annotated CAD models at the annotated poses). When
+// on, each scanned object deviates from its annotation as a real object deviates from its
+// Scan2CAD alignment (a retrieved CAD of a similar shape, posed by hand): a random turn about the
+// vertical, horizontal shift and per-axis scale, about the bottom centre of its box. The
+// annotation stays the real file; only the scanned geometry moves.
+struct TwinDeviationOptions {
+  double translation_sigma_m = 0.0;
+  double yaw_sigma_deg = 0.0;
+  double scale_sigma = 0.0;  // Of the log of each axis' scale.
+  bool Enabled() const { return translation_sigma_m > 0 || yaw_sigma_deg > 0 || scale_sigma > 0; }
+  void Check() const;
+};
+
 struct TwinWorldOptions {
   std::string out_dir;
   std::string library_dir;  // A caoa CAD library with an index (the models of the layouts).
@@ -74,6 +87,7 @@ struct TwinWorldOptions {
   double ceiling_probability = 0.3;  // Real scans rarely capture the ceiling (RoomOptions).
   double window_probability = 0.45;  // Per free wall (RoomOptions' rooms).
   TwinClutterOptions clutter;
+  TwinDeviationOptions deviation;
   // The scan: ScanOptions with the twin's defaults (TwinScanDefaults()); the frame count grows
   // with the floor area: frames_per_m2 * area, within [min_frames, max_frames].
   ScanOptions scan;

@@ -149,6 +149,32 @@ TEST_F(TwinWorldTest, PlacesTheRealModelsAtTheirPosesInTheRawFrame) {
   }
 }
 
+TEST_F(TwinWorldTest, DeviationMovesOnlyTheScannedObjectsAndIsOffByDefault) {
+  EXPECT_FALSE(options_.deviation.Enabled());
+  TwinWorldOptions deviated = options_;
+  deviated.deviation.translation_sigma_m = 0.05;
+  deviated.deviation.yaw_sigma_deg = 5;
+  deviated.deviation.scale_sigma = 0.05;
+  const TwinLayout plain = BuildTwinLayout(S2cFile("scene0001_00"), index_, options_, 5);
+  const TwinLayout moved = BuildTwinLayout(S2cFile("scene0001_00"), index_, deviated, 5);
+  // The room, its openings and the rest of the draws do not depend on the deviation.
+  EXPECT_TRUE(plain.raw_from_room.isApprox(moved.raw_from_room));
+  EXPECT_EQ(plain.room.has_ceiling, moved.room.has_ceiling);
+  for (int m = 0; m < 3; ++m) {
+    const Eigen::Matrix4d& a = plain.room.objects[m].room_from_cad;
+    const Eigen::Matrix4d& b = moved.room.objects[m].room_from_cad;
+    EXPECT_GT((a - b).cwiseAbs().maxCoeff(), 1e-4) << "model " << m;
+    // Still standing on the floor: the bottom centre of its box keeps its height.
+    const CadModel& model = plain.models[m];
+    const Eigen::Vector3d bottom =
+        model.bbox_center.cast<double>() - Eigen::Vector3d(0, model.bbox_half_extent.y(), 0);
+    EXPECT_NEAR((a * bottom.homogeneous()).z(), (b * bottom.homogeneous()).z(), 1e-9);
+    EXPECT_LT(((a - b) * bottom.homogeneous()).head<2>().norm(), 0.3);
+  }
+  // The annotation is the real file whatever the deviation.
+  EXPECT_EQ(moved.real.aligned_models.size(), 3u);
+}
+
 TEST_F(TwinWorldTest, AggregationFollowsTheS2cRuleAndMasksLeak) {
   const uint64_t seed = 7;
   const TwinScene scene = SimulateTwinScene(
