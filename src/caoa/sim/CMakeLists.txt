@@ -30,4 +30,4 @@ caoa_add_test(caoa_sim_test
           runtime_world_test.cc demo_world_test.cc
   DEPS caoa_sim caoa_eval TIMEOUT 900)
 # The ScanNet twin world (twin_world.h): its own test binary, with one real-data test.
-caoa_add_test(caoa_twin_world_test SOURCES twin_world_test.cc DEPS caoa_sim TIMEOUT 300)
+caoa_add_test(caoa_twin_world_test SOURCES twin_world_test.cc DEPS caoa_simulate TIMEOUT 300)

@@ -11,6 +11,7 @@
 
 #include "caoa/io/json.h"
 #include "caoa/sim/cad_generator.h"
+#include "caoa/sim/simulate_job.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/file.h"
 #include "caoa/util/progress.h"
@@ -300,6 +301,20 @@ TEST_F(TwinWorldTest, SkipsDegenerateLayoutsWithACountedReason) {
   EXPECT_EQ(built.skip_counts, (std::map<std::string, int>{{"no models", 1}}));
   EXPECT_TRUE(built.finalized);
   EXPECT_EQ(built.finalized_scans, 1);
+}
+
+TEST_F(TwinWorldTest, JobWritesAPictureOfEachBuiltScan) {
+  TwinJobOptions job;
+  job.world = options_;
+  job.world.out_dir = dir_.File("job");
+  job.world.scans = {"scene0002_00"};
+  job.pictures = 3;
+  const TwinJobReport report = RunTwinJob(job);
+  ASSERT_EQ(report.pictures.size(), 1u);
+  EXPECT_EQ(report.pictures[0], dir_.File("job/pictures/scene0002_00_twin.png"));
+  EXPECT_GT(FileSize(report.pictures[0]), 10000u);
+  job.real_scans = dir_.File("missing");
+  EXPECT_THROW(RunTwinJob(job), InputError);
 }
 
 // The pool of real CAD models: $CAOA_REAL_POOL or out/real/pool in the checkout
