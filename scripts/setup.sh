@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev libgloo-dev libopenblas0-pthread libopenblas-pthread-dev parallel
   libopen3d-dev libpcl-dev libvtk9-dev libnanoflann-dev libpng-dev nettle-dev
+  libabsl-dev
 )
 
 scripts/install_packages.sh setup "${PACKAGES[@]}"

@@ -16,3 +16,4 @@ target_compile_options(caoa_nn PRIVATE -fopenmp-simd)
 caoa_add_test(caoa_nn_test SOURCES runtime_test.cc checkpoint_test.cc train_loop_test.cc
               distributed_test.cc
               DEPS caoa_nn)
+add_subdirectory(sparse)

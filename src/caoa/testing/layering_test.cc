@@ -79,13 +79,14 @@ std::vector<Violation> LayerViolations(const fs::path& source_root) {
   for (const auto& [folder, allowed] : AllowedIncludes()) {
     const fs::path dir = source_root / "src" / "caoa" / folder;
     if (!fs::is_directory(dir)) continue;
-    for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+    // Subfolders (nn/sparse/) follow their folder's rule.
+    for (const fs::directory_entry& entry : fs::recursive_directory_iterator(dir)) {
       if (!entry.is_regular_file() || !IsLibraryFile(entry.path())) continue;
       std::ifstream in(entry.path());
       std::string text;
       for (int line = 1; std::getline(in, text); ++line) {
         std::smatch match;
-        const std::string file = (fs::path(folder) / entry.path().filename()).string();
+        const std::string file = (fs::path(folder) / fs::relative(entry.path(), dir)).string();
         if (std::regex_search(text, match, caoa_include)) {
           const std::string used = match[1];
           if (used != folder && allowed.count(used) == 0) {
