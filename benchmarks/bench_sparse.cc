@@ -203,6 +203,29 @@ void BM_SubmanifoldSingleGemm(benchmark::State& state) {
   SubmanifoldBenchmark(state, SparseConvAlgorithm::kSingleGemm);
 }
 
+// The parts of the sparse backbone's time that are not arithmetic: voxelisation, then the three
+// strided kernel maps (a fresh manager each iteration).
+void BM_SparseVoxelize(benchmark::State& state) {
+  const auto clouds = BatchOf(static_cast<int>(state.range(0)));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sparse::VoxelizeClouds(clouds, kVoxel).tensor.size());
+  SetCounters(state, clouds);
+}
+void BM_SparseKernelMaps(benchmark::State& state) {
+  const auto clouds = BatchOf(static_cast<int>(state.range(0)));
+  const SparseTensor voxels = sparse::VoxelizeClouds(clouds, kVoxel).tensor;
+  for (auto _ : state) {
+    sparse::CoordinateManager manager(
+        sparse::CoordinateMap::FromCoordinates(voxels.Map().coordinates(), 1));
+    for (int stride : {1, 2, 4}) {
+      benchmark::DoNotOptimize(manager.GetKernelMap(stride, 2 * stride, 3, 1)->num_pairs());
+    }
+  }
+  SetCounters(state, clouds);
+}
+BENCHMARK(BM_SparseVoxelize)->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SparseKernelMaps)->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
+
 // Args: {objects per batch, backward}.
 BENCHMARK(BM_DenseBackbone)->ArgsProduct({{1, 16}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SparseBackboneGatherScatter)

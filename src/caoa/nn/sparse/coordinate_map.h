@@ -10,9 +10,18 @@
 //   16-bit fields offset by 2^15), so x, y, z lie in [-32768, 32767] and batch in [0, 65535]:
 //   +-1.6 km at 5 cm voxels. A packed key is exact (no collision to resolve, unlike a hash of the
 //   coordinates) and orders maps by (batch, x, y, z), which keeps each batch item contiguous.
-// - The hash map is absl::flat_hash_map (Abseil's SwissTable, Debian's libabsl-dev): open
-//   addressing with SIMD probing, several times faster than std::unordered_map's node lookups for
-//   the 27 x N queries of a kernel map, and a well-kept library rather than a hand-written table.
+// - Index of a map, key -> row: absl::flat_hash_map (Abseil's SwissTable, Debian's
+//   libabsl-dev): open addressing with SIMD probing, several times faster than
+//   std::unordered_map's node lookups for the 27 x N queries of a kernel map, and a well-kept
+//   library rather than a hand-written table. When the map's box (batch items x the bounding box
+//   of x, y, z in tensor-stride units) has at most 512 cells per row (+ 2^20), a dense index
+//   replaces the hash: a bitmap of the box's cells with a running count of set bits per 64-bit
+//   word, so a lookup is one bit test and one popcount, and the bits enumerate the unique
+//   coordinates in key order without a sort (spconv's dense index for small grids, made compact).
+//   An object at 5 cm fills about 2% of its 32^3 box: 4 KB of bits and 2 KB of counts, which is
+//   what lets the sparse path beat the dense one at object sizes (docs/networks.md, "Sparse
+//   convolution engine"). A room at 5 cm (200 x 200 x 60 cells, ~100 k surface voxels) still
+//   fits in 450 KB; only far-flung coordinates get the hash.
 // - Kernel region: kernel_size^3 offsets, x slowest and z fastest (the order of a dense Conv3d
 //   weight's [kx][ky][kz]); per axis i * dilation * ts for i in [-(k-1)/2, (k-1)/2] when k is odd
 //   and in [0, k-1] when k is even (MinkowskiEngine's hypercube region).
@@ -48,6 +57,9 @@ Coordinate UnpackKey(uint64_t key);
 // floor(value / step) * step for any sign of `value` (step > 0).
 int32_t FloorToMultiple(int32_t value, int32_t step);
 
+// Which index a map builds (kAuto: the rule above; the others force one, for tests).
+enum class CoordinateIndex { kAuto, kHash, kDense };
+
 // Unique coordinates at one tensor stride with a key -> row index.
 class CoordinateMap {
  public:
@@ -58,7 +70,13 @@ class CoordinateMap {
 
   // Rows in the given order. Throws caoa::Error on a duplicate coordinate, a negative batch index,
   // a coordinate out of range or one that is not a multiple of `tensor_stride`.
-  static CoordinateMap FromCoordinates(std::vector<Coordinate> coordinates, int tensor_stride);
+  static CoordinateMap FromCoordinates(std::vector<Coordinate> coordinates, int tensor_stride,
+                                       CoordinateIndex index = CoordinateIndex::kAuto);
+  // The unique coordinates of `coordinates` (duplicates allowed), sorted by key; `inverse` (if
+  // not null) receives the row of each input coordinate (torch.unique's return_inverse).
+  static CoordinateMap Unique(const std::vector<Coordinate>& coordinates, int tensor_stride,
+                              std::vector<int64_t>* inverse,
+                              CoordinateIndex index = CoordinateIndex::kAuto);
   // floor(c / (ts * stride)) * (ts * stride) of this map's coordinates, unique, sorted by key.
   CoordinateMap Strided(int stride) const;
 
@@ -69,6 +87,12 @@ class CoordinateMap {
   const std::vector<Coordinate>& coordinates() const { return coordinates_; }
   // Row of the coordinate, or -1.
   int64_t Find(const Coordinate& c) const;
+  bool has_dense_index() const;
+  // For each offset, for each row o of `out` whose coordinate + offset is a row i of this map,
+  // appends (i, o); then appends the pair count to `begin` (KernelMap's layout).
+  void AppendPairs(const CoordinateMap& out, const std::vector<std::array<int32_t, 3>>& offsets,
+                   std::vector<int64_t>* begin, std::vector<int64_t>* in_rows,
+                   std::vector<int64_t>* out_rows) const;
 
  private:
   struct Index;

@@ -96,6 +96,54 @@ TEST(CoordinateMap, StridedMapIsTheFlooredUniqueSetInKeyOrder) {
   }
 }
 
+TEST(CoordinateMap, HashAndDenseIndicesAgree) {
+  // Compact objects get the direct-address table, scattered coordinates the hash (kAuto).
+  const std::vector<Coordinate> compact = RandomCoordinates(2, 6, 900, 5);
+  const std::vector<Coordinate> scattered = RandomCoordinates(2, 3000, 300, 6);
+  EXPECT_TRUE(CoordinateMap::FromCoordinates(compact, 1).has_dense_index());
+  EXPECT_FALSE(CoordinateMap::FromCoordinates(scattered, 1).has_dense_index());
+  for (const auto* coordinates : {&compact, &scattered}) {
+    const CoordinateMap hash =
+        CoordinateMap::FromCoordinates(*coordinates, 1, CoordinateIndex::kHash);
+    const CoordinateMap dense = CoordinateMap::FromCoordinates(
+        *coordinates, 1,
+        coordinates == &compact ? CoordinateIndex::kDense : CoordinateIndex::kAuto);
+    for (const Coordinate& c : *coordinates) {
+      for (const Coordinate& probe :
+           {c, Coordinate{c[0], c[1] + 1, c[2], c[3]}, Coordinate{c[0] + 1, c[1], c[2], c[3] - 1},
+            Coordinate{c[0], c[1], c[2] - 7, c[3]}}) {
+        EXPECT_EQ(hash.Find(probe), dense.Find(probe));
+      }
+    }
+    for (int stride : {2, 3}) {
+      const CoordinateMap a = hash.Strided(stride);
+      const CoordinateMap b = dense.Strided(stride);
+      EXPECT_EQ(a.coordinates(), b.coordinates());
+      const KernelMap ka = BuildKernelMap(hash, a, 3, 1);
+      const KernelMap kb = BuildKernelMap(dense, b, 3, 1);
+      EXPECT_EQ(ka.begin, kb.begin);
+      EXPECT_EQ(ka.in_rows, kb.in_rows);
+      EXPECT_EQ(ka.out_rows, kb.out_rows);
+    }
+  }
+}
+
+TEST(CoordinateMap, UniqueSortsByKeyAndReturnsTheInverse) {
+  for (CoordinateIndex index : {CoordinateIndex::kHash, CoordinateIndex::kDense}) {
+    const std::vector<Coordinate> with_duplicates = {
+        {1, 0, 0, 0}, {0, 5, -2, 1}, {1, 0, 0, 0}, {0, -3, 4, 4}, {0, 5, -2, 1}};
+    std::vector<int64_t> inverse;
+    const CoordinateMap map = CoordinateMap::Unique(with_duplicates, 1, &inverse, index);
+    ASSERT_EQ(map.size(), 3);
+    EXPECT_EQ(map.coordinates()[0], (Coordinate{0, -3, 4, 4}));
+    EXPECT_EQ(map.coordinates()[1], (Coordinate{0, 5, -2, 1}));
+    EXPECT_EQ(map.coordinates()[2], (Coordinate{1, 0, 0, 0}));
+    EXPECT_EQ(inverse, (std::vector<int64_t>{2, 1, 2, 0, 1}));
+    for (int64_t r = 0; r < map.size(); ++r) EXPECT_EQ(map.Find(map.coordinates()[r]), r);
+    EXPECT_EQ(map.batch_size(), 2);
+  }
+}
+
 TEST(KernelRegion, OffsetsFollowTheDenseWeightOrder) {
   const auto odd = KernelOffsets(3, 1, 1);
   ASSERT_EQ(odd.size(), 27u);

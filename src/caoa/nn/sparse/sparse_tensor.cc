@@ -96,41 +96,39 @@ Voxelization Voxelize(const torch::Tensor& points, const torch::Tensor& batch, f
   const float* xyz = p.data_ptr<float>();
   const torch::Tensor b = batch.defined() ? batch.contiguous() : torch::Tensor();
   const int64_t* item = b.defined() ? b.data_ptr<int64_t>() : nullptr;
-  // (key, point) sorted by key: unique voxels in key order, whatever the order of the points.
-  std::vector<std::pair<uint64_t, int64_t>> keyed(n);
+  std::vector<Coordinate> per_point(n);
   for (int64_t i = 0; i < n; ++i) {
-    Coordinate c;
+    Coordinate& c = per_point[i];
     const int64_t batch_index = item ? item[i] : 0;
     CAOA_CHECK(batch_index >= 0 && batch_index <= kMaxBatchIndex)
         << "Voxelize: point " << i << " has batch index " << batch_index;
     c[0] = static_cast<int32_t>(batch_index);
     for (int d = 0; d < 3; ++d) {
-      const double v = std::floor(static_cast<double>(xyz[3 * i + d]) / voxel_size);
+      const float v = std::floor(xyz[3 * i + d] / voxel_size);
       CAOA_CHECK(v >= kMinSpatialCoordinate && v <= kMaxSpatialCoordinate)
           << "Voxelize: point " << i << " (" << xyz[3 * i] << ", " << xyz[3 * i + 1] << ", "
           << xyz[3 * i + 2] << ") lies outside the voxel range at voxel size " << voxel_size;
       c[d + 1] = static_cast<int32_t>(v);
     }
-    keyed[i] = {PackKey(c), i};
   }
-  std::sort(keyed.begin(), keyed.end());
-  std::vector<Coordinate> rows;
-  torch::Tensor point_to_voxel = torch::empty({n}, torch::kInt64);
-  int64_t* to_voxel = point_to_voxel.data_ptr<int64_t>();
-  for (int64_t j = 0; j < n; ++j) {
-    if (j == 0 || keyed[j].first != keyed[j - 1].first) rows.push_back(UnpackKey(keyed[j].first));
-    to_voxel[keyed[j].second] = static_cast<int64_t>(rows.size()) - 1;
-  }
-  const int64_t voxels = static_cast<int64_t>(rows.size());
+  // Unique voxels in key order, whatever the order of the points.
+  std::vector<int64_t> inverse;
+  CoordinateMap map = CoordinateMap::Unique(per_point, 1, &inverse);
+  const int64_t voxels = map.size();
   Voxelization out;
-  out.point_to_voxel = point_to_voxel;
-  out.points_per_voxel = torch::zeros({voxels}).index_add_(0, point_to_voxel, torch::ones({n}));
-  const torch::Tensor point_features = features.defined() ? features : torch::ones({n, 1});
-  const torch::Tensor sums =
-      torch::zeros({voxels, point_features.size(1)}).index_add(0, point_to_voxel, point_features);
-  out.tensor.manager =
-      std::make_shared<CoordinateManager>(CoordinateMap::FromCoordinates(std::move(rows), 1));
-  out.tensor.features = sums / out.points_per_voxel.unsqueeze(1);
+  out.point_to_voxel = torch::empty({n}, torch::kInt64);
+  std::copy(inverse.begin(), inverse.end(), out.point_to_voxel.data_ptr<int64_t>());
+  out.points_per_voxel = torch::zeros({voxels});
+  float* counts = out.points_per_voxel.data_ptr<float>();
+  for (int64_t row : inverse) counts[row] += 1.0f;
+  out.tensor.manager = std::make_shared<CoordinateManager>(std::move(map));
+  if (features.defined()) {
+    out.tensor.features =
+        torch::zeros({voxels, features.size(1)}).index_add(0, out.point_to_voxel, features) /
+        out.points_per_voxel.unsqueeze(1);
+  } else {
+    out.tensor.features = torch::ones({voxels, 1});  // The mean of ones.
+  }
   return out;
 }
 
