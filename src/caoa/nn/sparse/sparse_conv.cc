@@ -1,6 +1,7 @@
 #include "caoa/nn/sparse/sparse_conv.h"
 
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "caoa/util/check.h"
@@ -25,16 +26,19 @@ torch::Tensor GatherScatter(const torch::Tensor& features, const torch::Tensor& 
   const int64_t c_in = weight.size(1), c_out = weight.size(2);
   torch::Tensor out = torch::zeros({map->num_outputs, c_out}, features.options());
   *multiply_adds = map->num_pairs() * c_in * c_out;
+  // One unbind, not K selects: each select's backward would allocate and zero a gradient of the
+  // whole weight (56 MB per offset for a 512 -> 1024 layer), unbind's backward stacks once.
+  const std::vector<torch::Tensor> w = weight.unbind(0);
   for (int k = 0; k < map->kernel_volume; ++k) {
     const int64_t b = map->begin[k], n = map->begin[k + 1] - b;
     if (n == 0) continue;
     if (map->identity[k]) {
-      out.add_(features.mm(weight[k]));
+      out.add_(features.mm(w[k]));
       continue;
     }
     const torch::Tensor in_rows = IndexView(map, map->in_rows.data() + b, n);
     const torch::Tensor out_rows = IndexView(map, map->out_rows.data() + b, n);
-    out.index_add_(0, out_rows, features.index_select(0, in_rows).mm(weight[k]));
+    out.index_add_(0, out_rows, features.index_select(0, in_rows).mm(w[k]));
   }
   return out;
 }
@@ -42,7 +46,7 @@ torch::Tensor GatherScatter(const torch::Tensor& features, const torch::Tensor& 
 torch::Tensor SingleGemm(const torch::Tensor& features, const torch::Tensor& weight,
                          const std::shared_ptr<const KernelMap>& map, int64_t* multiply_adds) {
   const int64_t k = weight.size(0), c_in = weight.size(1), c_out = weight.size(2);
-  *multiply_adds = map->num_outputs * k * c_in * c_out;
+  *multiply_adds = map->num_pairs() * c_in * c_out;
   const torch::Tensor padded = torch::cat({features, torch::zeros({1, c_in}, features.options())});
   const torch::Tensor rows = IndexView(map, map->neighbours.data(), map->num_outputs * k);
   return padded.index_select(0, rows)
@@ -92,7 +96,14 @@ SparseTensor SparseConvolution(const SparseTensor& x, const torch::Tensor& weigh
     map = x.manager->GetKernelMap(ts, out.tensor_stride, k, d);
   }
   int64_t macs = 0;
-  out.features = options.algorithm() == SparseConvAlgorithm::kSingleGemm
+  SparseConvAlgorithm algorithm = options.algorithm();
+  if (algorithm == SparseConvAlgorithm::kAuto) {
+    const int64_t wasted = (map->num_outputs * map->kernel_volume - map->num_pairs()) *
+                           options.in_channels() * options.out_channels();
+    algorithm = wasted < (int64_t{1} << 22) ? SparseConvAlgorithm::kSingleGemm
+                                            : SparseConvAlgorithm::kGatherScatter;
+  }
+  out.features = algorithm == SparseConvAlgorithm::kSingleGemm
                      ? SingleGemm(x.features, weight, map, &macs)
                      : GatherScatter(x.features, weight, map, &macs);
   if (bias.defined()) out.features = out.features + bias;
@@ -127,6 +138,52 @@ void SparseConv3dImpl::reset() {
 
 SparseTensor SparseConv3dImpl::forward(const SparseTensor& x) {
   return SparseConvolution(x, weight, bias, options, &last_multiply_adds_);
+}
+
+SparseTensor MaxPool(const SparseTensor& x, int kernel_size, int stride) {
+  CheckSparseTensor(x, -1, "MaxPool");
+  CAOA_CHECK(kernel_size >= 1 && stride >= 1)
+      << "MaxPool: kernel size " << kernel_size << " and stride " << stride << " must be >= 1";
+  CAOA_CHECK(kernel_size % 2 == 1 ? kernel_size >= 2 * stride - 1 : kernel_size >= stride)
+      << "MaxPool: a kernel of " << kernel_size << " does not cover stride " << stride;
+  const int ts = x.tensor_stride;
+  const std::shared_ptr<const KernelMap> map =
+      x.manager->GetKernelMap(ts, ts * stride, kernel_size, 1);
+  const int64_t k = map->kernel_volume, c = x.channels();
+  // Missing neighbours read a row of -inf; the floored input itself is always a neighbour.
+  const torch::Tensor padded =
+      torch::cat({x.features, torch::full({1, c}, -std::numeric_limits<float>::infinity(),
+                                          x.features.options())});
+  const torch::Tensor rows = IndexView(map, map->neighbours.data(), map->num_outputs * k);
+  SparseTensor out;
+  out.manager = x.manager;
+  out.tensor_stride = ts * stride;
+  out.features = std::get<0>(padded.index_select(0, rows).reshape({map->num_outputs, k, c}).max(1));
+  return out;
+}
+
+SparseTensor SliceToStride(const SparseTensor& coarse, int fine_stride) {
+  CheckSparseTensor(coarse, -1, "SliceToStride");
+  CAOA_CHECK(fine_stride >= 1 && coarse.tensor_stride % fine_stride == 0)
+      << "SliceToStride: tensor stride " << fine_stride << " is not finer than "
+      << coarse.tensor_stride;
+  const CoordinateMap& fine = coarse.manager->Map(fine_stride);
+  const CoordinateMap& map = coarse.Map();
+  const int32_t step = coarse.tensor_stride;
+  torch::Tensor parents = torch::empty({fine.size()}, torch::kInt64);
+  int64_t* parent = parents.data_ptr<int64_t>();
+  for (int64_t i = 0; i < fine.size(); ++i) {
+    const Coordinate& c = fine.coordinates()[i];
+    parent[i] = map.Find({c[0], FloorToMultiple(c[1], step), FloorToMultiple(c[2], step),
+                          FloorToMultiple(c[3], step)});
+    CAOA_CHECK(parent[i] >= 0) << "SliceToStride: a row at tensor stride " << fine_stride
+                               << " has no parent at " << step;
+  }
+  SparseTensor out;
+  out.manager = coarse.manager;
+  out.tensor_stride = fine_stride;
+  out.features = coarse.features.index_select(0, parents);
+  return out;
 }
 
 SparseBatchNormImpl::SparseBatchNormImpl(int64_t channels, double momentum)

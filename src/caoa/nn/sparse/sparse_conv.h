@@ -9,14 +9,20 @@
 // - transposed, stride s > 1: back to the finer cached coordinates, the strided convolution's
 //   pairs reversed; equals a dense ConvTranspose3d (weight [C_in, C_out, kx, ky, kz] = W[k]).
 // Two algorithms, one result:
-// - kGatherScatter (default; MinkowskiEngine's and torchsparse's): per offset, gather the input
+// - kGatherScatter (MinkowskiEngine's and torchsparse's): per offset, gather the input
 //   rows (index_select), multiply by W[k] (mm) and scatter-add into the output rows (index_add_).
 //   Autograd flows through the three. Deterministic on the CPU: within one offset no output row
 //   repeats (coordinate_map.h), so no scatter has two writes to one row, and the offsets are
 //   added in a fixed order; the backward's scatters (of index_select) repeat no row either.
 // - kSingleGemm: one gather of every output's K neighbours (a zero row for a missing one) into
 //   [N_out, K C_in] and one mm with W as [K C_in, C_out]. It multiplies zeros for the missing
-//   neighbours but makes three operator calls instead of 3K, which wins on small objects.
+//   neighbours but makes three operator calls instead of 3K.
+// - kAuto (default): kSingleGemm while its wasted multiply-adds (zero rows x C_in x C_out) stay
+//   below 2^22, kGatherScatter above. Measured here (caoa_bench_sparse, docs/networks.md): the
+//   OCAM backbone (1 -> 16 -> 32 -> 64 channels, a few hundred voxels per object) is bound by
+//   operator calls, where the single GEMM is 3 to 6x faster; a 32 -> 32 submanifold layer over
+//   16 objects is bound by arithmetic, where the per-offset GEMMs are 1.2x faster. 2^22 wasted
+//   multiply-adds cost about what 27 offsets' extra operator calls do on this machine.
 #pragma once
 
 #include <torch/torch.h>
@@ -26,7 +32,7 @@
 namespace caoa {
 namespace sparse {
 
-enum class SparseConvAlgorithm { kGatherScatter, kSingleGemm };
+enum class SparseConvAlgorithm { kAuto, kGatherScatter, kSingleGemm };
 
 struct SparseConv3dOptions {
   SparseConv3dOptions(int64_t in_channels, int64_t out_channels, int64_t kernel_size)
@@ -39,7 +45,7 @@ struct SparseConv3dOptions {
   TORCH_ARG(int64_t, dilation) = 1;     // Only with stride 1.
   TORCH_ARG(bool, transposed) = false;  // Back to tensor stride / stride (needs stride > 1).
   TORCH_ARG(bool, bias) = false;
-  TORCH_ARG(SparseConvAlgorithm, algorithm) = SparseConvAlgorithm::kGatherScatter;
+  TORCH_ARG(SparseConvAlgorithm, algorithm) = SparseConvAlgorithm::kAuto;
 };
 
 // The convolution as a function: weight [K, C_in, C_out], bias [C_out] or undefined.
@@ -51,8 +57,8 @@ class SparseConv3dImpl : public torch::nn::Cloneable<SparseConv3dImpl> {
   explicit SparseConv3dImpl(const SparseConv3dOptions& options);
   void reset() override;
   SparseTensor forward(const SparseTensor& x);
-  // Multiply-adds of the last forward (pairs x C_in x C_out, plus the zero neighbours of
-  // kSingleGemm): what the layer computed, for FLOP counts.
+  // Multiply-adds of the last forward: kernel-map pairs x C_in x C_out (the useful work;
+  // kSingleGemm also multiplies the zero rows of missing neighbours), for FLOP counts.
   int64_t last_multiply_adds() const { return last_multiply_adds_; }
 
   SparseConv3dOptions options;
@@ -63,6 +69,17 @@ class SparseConv3dImpl : public torch::nn::Cloneable<SparseConv3dImpl> {
   int64_t last_multiply_adds_ = 0;
 };
 TORCH_MODULE(SparseConv3d);
+
+// Max pooling over the kernel region, to tensor stride x `stride` (the strided convolution's
+// output coordinates and kernel map; MinkowskiEngine's MinkowskiMaxPooling). The region must
+// reach every input that floors to an output (odd kernels >= 2 stride - 1, even >= stride), so no
+// output is empty; throws caoa::Error otherwise.
+SparseTensor MaxPool(const SparseTensor& x, int kernel_size, int stride);
+
+// The features of each row's parent on the coarser tensor stride of `coarse`, on the rows of the
+// finer map at `fine_stride` (cached in the same manager): MinkowskiEngine's slice of a coarse
+// tensor onto finer coordinates.
+SparseTensor SliceToStride(const SparseTensor& coarse, int fine_stride);
 
 // BatchNorm1d over the rows of the features (statistics across every voxel of the batch).
 class SparseBatchNormImpl : public torch::nn::Cloneable<SparseBatchNormImpl> {
