@@ -17,6 +17,7 @@
 #include "caoa/align/point_prep.h"
 #include "caoa/io/obj.h"
 #include "caoa/nn/runtime.h"
+#include "caoa/nn/sparse/minkowski_fcnn.h"
 #include "caoa/nn/sparse/sparse_conv.h"
 #include "caoa/sim/cad_generator.h"
 
@@ -173,6 +174,9 @@ void BM_SparseBackboneGatherScatter(benchmark::State& state) {
 void BM_SparseBackboneSingleGemm(benchmark::State& state) {
   SparseBackboneBenchmark(state, SparseConvAlgorithm::kSingleGemm);
 }
+void BM_SparseBackboneAuto(benchmark::State& state) {
+  SparseBackboneBenchmark(state, SparseConvAlgorithm::kAuto);
+}
 
 // One submanifold kernel-3 layer (C -> C) on the voxels of the objects: voxels/s of the engine.
 void SubmanifoldBenchmark(benchmark::State& state, SparseConvAlgorithm algorithm) {
@@ -195,12 +199,17 @@ void SubmanifoldBenchmark(benchmark::State& state, SparseConvAlgorithm algorithm
     }
   }
   SetCounters(state, clouds);
+  state.counters["pairs/voxel"] = static_cast<double>(conv->last_multiply_adds()) /
+                                  (channels * channels) / voxels.size();
 }
 void BM_SubmanifoldGatherScatter(benchmark::State& state) {
   SubmanifoldBenchmark(state, SparseConvAlgorithm::kGatherScatter);
 }
 void BM_SubmanifoldSingleGemm(benchmark::State& state) {
   SubmanifoldBenchmark(state, SparseConvAlgorithm::kSingleGemm);
+}
+void BM_SubmanifoldAuto(benchmark::State& state) {
+  SubmanifoldBenchmark(state, SparseConvAlgorithm::kAuto);
 }
 
 // The parts of the sparse backbone's time that are not arithmetic: voxelisation, then the three
@@ -226,6 +235,48 @@ void BM_SparseKernelMaps(benchmark::State& state) {
 BENCHMARK(BM_SparseVoxelize)->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SparseKernelMaps)->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
 
+// The MinkowskiFCNN backbone (minkowski_fcnn.h) on the same objects at 5 cm in the normalised
+// frame, features = the points: per object parameters, multiply-adds (counted from the kernel
+// maps) and time. Forward in evaluation mode without autograd; forward + backward in training mode.
+void BM_MinkowskiFcnn(benchmark::State& state) {
+  const bool paper = state.range(0) != 0;
+  const int batch = static_cast<int>(state.range(1));
+  const bool backward = state.range(2) != 0;
+  const auto clouds = BatchOf(batch);
+  int64_t total = 0;
+  for (const Points* cloud : clouds) total += static_cast<int64_t>(cloud->size());
+  torch::Tensor points = torch::empty({total, 3});
+  torch::Tensor items = torch::empty({total}, torch::kInt64);
+  int64_t row = 0;
+  for (size_t b = 0; b < clouds.size(); ++b) {
+    for (const Vector3f& p : *clouds[b]) {
+      for (int d = 0; d < 3; ++d)
+        points[row][d] = p[d] - kHalfExtent;  // Back to the centred frame.
+      items[row++] = static_cast<int64_t>(b);
+    }
+  }
+  torch::manual_seed(3);
+  sparse::MinkowskiFcnn net(paper ? sparse::MinkowskiFcnnOptions::Paper()
+                                  : sparse::MinkowskiFcnnOptions::Compact());
+  for (auto _ : state) {
+    if (backward) {
+      net->train();
+      net->forward(points, items).sum().backward();
+    } else {
+      net->eval();
+      torch::NoGradGuard no_grad;
+      benchmark::DoNotOptimize(net->forward(points, items));
+    }
+  }
+  state.counters["params"] = static_cast<double>(sparse::CountParameters(*net));
+  state.counters["MMAC/object"] = net->last_multiply_adds() / 1e6 / batch;
+  state.counters["voxels"] = static_cast<double>(net->last_voxels()) / batch;
+  state.counters["objects/s"] =
+      benchmark::Counter(static_cast<double>(batch), benchmark::Counter::kIsIterationInvariantRate);
+}
+// Args: {paper, objects per batch, backward}; BatchNorm in training needs >= 2 items.
+BENCHMARK(BM_MinkowskiFcnn)->ArgsProduct({{0, 1}, {2, 16}, {0, 1}})->Unit(benchmark::kMillisecond);
+
 // Args: {objects per batch, backward}.
 BENCHMARK(BM_DenseBackbone)->ArgsProduct({{1, 16}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SparseBackboneGatherScatter)
@@ -234,6 +285,7 @@ BENCHMARK(BM_SparseBackboneGatherScatter)
 BENCHMARK(BM_SparseBackboneSingleGemm)
     ->ArgsProduct({{1, 16}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SparseBackboneAuto)->ArgsProduct({{1, 16}, {0, 1}})->Unit(benchmark::kMillisecond);
 // Args: {objects, channels, backward}.
 BENCHMARK(BM_SubmanifoldGatherScatter)
     ->ArgsProduct({{16}, {32}, {0, 1}})
@@ -241,6 +293,7 @@ BENCHMARK(BM_SubmanifoldGatherScatter)
 BENCHMARK(BM_SubmanifoldSingleGemm)
     ->ArgsProduct({{16}, {32}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SubmanifoldAuto)->ArgsProduct({{16}, {32}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace caoa

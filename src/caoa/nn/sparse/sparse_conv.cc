@@ -98,10 +98,14 @@ SparseTensor SparseConvolution(const SparseTensor& x, const torch::Tensor& weigh
   int64_t macs = 0;
   SparseConvAlgorithm algorithm = options.algorithm();
   if (algorithm == SparseConvAlgorithm::kAuto) {
-    const int64_t wasted = (map->num_outputs * map->kernel_volume - map->num_pairs()) *
-                           options.in_channels() * options.out_channels();
-    algorithm = wasted < (int64_t{1} << 22) ? SparseConvAlgorithm::kSingleGemm
-                                            : SparseConvAlgorithm::kGatherScatter;
+    // The cost model of sparse_conv.h, in units of per-offset multiply-adds: the single GEMM at
+    // 1 / 0.57 of their rate, over every neighbour slot; per offset ~4 us of operator calls
+    // (63 k multiply-adds' worth).
+    const double channels = static_cast<double>(options.in_channels() * options.out_channels());
+    const double single = 0.57 * channels * map->num_outputs * map->kernel_volume;
+    const double per_offset = channels * map->num_pairs() + 6.3e4 * map->kernel_volume;
+    algorithm = single <= per_offset ? SparseConvAlgorithm::kSingleGemm
+                                     : SparseConvAlgorithm::kGatherScatter;
   }
   out.features = algorithm == SparseConvAlgorithm::kSingleGemm
                      ? SingleGemm(x.features, weight, map, &macs)

@@ -17,12 +17,13 @@
 // - kSingleGemm: one gather of every output's K neighbours (a zero row for a missing one) into
 //   [N_out, K C_in] and one mm with W as [K C_in, C_out]. It multiplies zeros for the missing
 //   neighbours but makes three operator calls instead of 3K.
-// - kAuto (default): kSingleGemm while its wasted multiply-adds (zero rows x C_in x C_out) stay
-//   below 2^22, kGatherScatter above. Measured here (caoa_bench_sparse, docs/networks.md): the
-//   OCAM backbone (1 -> 16 -> 32 -> 64 channels, a few hundred voxels per object) is bound by
-//   operator calls, where the single GEMM is 3 to 6x faster; a 32 -> 32 submanifold layer over
-//   16 objects is bound by arithmetic, where the per-offset GEMMs are 1.2x faster. 2^22 wasted
-//   multiply-adds cost about what 27 offsets' extra operator calls do on this machine.
+// - kAuto (default): the one a cost model measured on this machine expects to be faster: the
+//   single GEMM runs at ~27 G multiply-adds/s over all N_out K slots, the per-offset GEMMs at
+//   ~16 G/s over the pairs plus ~4 us of operator calls per offset (caoa_bench_sparse,
+//   docs/networks.md). OCAM's backbone (1 -> 16 -> 32 -> 64 channels, a few hundred voxels per
+//   object) is bound by operator calls: the single GEMM, 1.6 to 5x faster; a 32 -> 32
+//   submanifold layer over 16 objects (13 neighbours per voxel) is bound by arithmetic:
+//   per-offset GEMMs, 1.1 to 1.3x faster.
 #pragma once
 
 #include <torch/torch.h>

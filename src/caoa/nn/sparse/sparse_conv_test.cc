@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <iostream>
 #include <string>
 
 #include "caoa/util/check.h"
@@ -73,8 +75,8 @@ std::string CaseName(const ConvCase& c) {
 }
 
 // Forward, input-feature gradient and weight gradient of the sparse convolution against the dense
-// one, with a random output gradient.
-void ExpectMatchesDense(const ConvCase& c) {
+// one, with a random output gradient. Returns the largest of the three errors.
+double ExpectMatchesDense(const ConvCase& c) {
   SCOPED_TRACE(CaseName(c));
   const int batch = 2, grid = 8, c_in = 4, c_out = 5;
   const int k = c.kernel_size, volume = k * k * k;
@@ -127,35 +129,47 @@ void ExpectMatchesDense(const ConvCase& c) {
   }
   const SparseTensor y = conv->forward(x);
   EXPECT_EQ(y.tensor_stride, c.transposed ? 1 : c.stride);
-  ASSERT_GT(y.size(), 0);
+  EXPECT_GT(y.size(), 0);
+  if (y.size() == 0) return 1.0;
   const torch::Tensor expected = SampleDense(dense_out, y, out_step);
-  EXPECT_LT(RelativeError(y.features, expected), kTolerance);
+  const double forward_error = RelativeError(y.features, expected);
+  EXPECT_LT(forward_error, kTolerance);
 
   const torch::Tensor grad = torch::randn({y.size(), c_out});
   (y.features * grad).sum().backward();
   (expected * grad).sum().backward();
   const torch::Tensor dense_grad_in = SampleDense(dense_in.grad(), x, in_step);
-  EXPECT_LT(RelativeError(x.features.grad(), dense_grad_in), kTolerance);
+  const double input_error = RelativeError(x.features.grad(), dense_grad_in);
+  EXPECT_LT(input_error, kTolerance);
   const torch::Tensor dense_grad_w =
       c.transposed ? dense_weight.grad().permute({2, 3, 4, 0, 1}).reshape({volume, c_in, c_out})
                    : dense_weight.grad().permute({2, 3, 4, 1, 0}).reshape({volume, c_in, c_out});
-  EXPECT_LT(RelativeError(conv->weight.grad(), dense_grad_w), kTolerance);
+  const double weight_error = RelativeError(conv->weight.grad(), dense_grad_w);
+  EXPECT_LT(weight_error, kTolerance);
   // The sums were not trivially zero.
   EXPECT_GT(y.features.abs().max().item<double>(), 0.1);
   EXPECT_GT(x.features.grad().abs().max().item<double>(), 0.1);
+  return std::max({forward_error, input_error, weight_error});
 }
 
 TEST(SparseConv3d, EqualsDenseConv3dOnTheOccupiedVoxels) {
-  for (SparseConvAlgorithm a :
-       {SparseConvAlgorithm::kGatherScatter, SparseConvAlgorithm::kSingleGemm}) {
-    ExpectMatchesDense({3, 1, 1, false, a});  // Submanifold.
-    ExpectMatchesDense({3, 1, 2, false, a});  // Dilated submanifold.
-    ExpectMatchesDense({1, 1, 1, false, a});  // 1x1x1: a linear layer per voxel.
-    ExpectMatchesDense({2, 2, 1, false, a});
-    ExpectMatchesDense({3, 2, 1, false, a});
-    ExpectMatchesDense({2, 2, 1, true, a});
-    ExpectMatchesDense({3, 2, 1, true, a});
+  double largest = 0.0;
+  for (SparseConvAlgorithm a : {SparseConvAlgorithm::kGatherScatter,
+                                SparseConvAlgorithm::kSingleGemm, SparseConvAlgorithm::kAuto}) {
+    for (const ConvCase& c :
+         std::vector<ConvCase>{{3, 1, 1, false, a},  // Submanifold.
+                               {3, 1, 2, false, a},  // Dilated submanifold.
+                               {1, 1, 1, false, a},  // A linear layer per voxel.
+                               {2, 2, 1, false, a},
+                               {3, 2, 1, false, a},
+                               {2, 2, 1, true, a},
+                               {3, 2, 1, true, a}}) {
+      largest = std::max(largest, ExpectMatchesDense(c));
+    }
   }
+  // docs/networks.md quotes this line.
+  std::cout << "largest error against the dense convolutions (relative to max(1, |value|)): "
+            << largest << std::endl;
 }
 
 TEST(SparseConv3d, StridesAndTransposedStridesRoundTripCoordinates) {
