@@ -168,9 +168,8 @@ void CheckCoordinates(const std::vector<Coordinate>& coordinates, int tensor_str
 }  // namespace
 
 // The dense index is a bitmap of the box's cells with a rank per 64-bit word (the number of set
-// bits before it): the rank of an occupied cell is its position in key order, 3 to 4 bytes per
-// 16 cells instead of a 4-byte row per cell, so an object's table (16 KB for 32^3) stays in the
-// L1/L2 caches. Rows in another order than the keys' go through `row_of_rank`.
+// bits before it): the rank of an occupied cell is its position in key order; 3 bytes per 16 cells
+// instead of a 4-byte row per cell, so an object's table (6 KB for 32^3) stays in the L1 cache. Rows in another order than the keys' go through `row_of_rank`.
 struct CoordinateMap::Index {
   bool dense = false;
   Box box;
