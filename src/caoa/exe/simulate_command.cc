@@ -28,8 +28,10 @@ void PrintReport(const SimulateJobOptions& options, const SimulateJobReport& rep
   }
   for (const std::string& path : report.pictures) std::printf("wrote %s\n", path.c_str());
   if (!report.finalized) {
-    std::printf("shard %s done; run the remaining shards, then any shard again (or --resume) to "
-                "finalise the annotations\n", options.world.shard.ToString().c_str());
+    std::printf(
+        "shard %s done; run the remaining shards, then any shard again (or --resume) to "
+        "finalise the annotations\n",
+        options.world.shard.ToString().c_str());
     return;
   }
   std::printf("\nwrote %d scans to %s\n\n%s", report.scans, options.world.out_dir.c_str(),
@@ -155,6 +157,20 @@ int RunSimulate(int argc, char** argv) {
                  "twin: scanned objects deviate from their annotation: translation sigma (m), "
                  "yaw sigma (deg), log-scale sigma; default 0 0 0 (off)")
       ->expected(3);
+  app.add_option("--similar-models", twin.deviation.similar_model_share,
+                 "twin: share of the objects scanned as a similar library model of the same "
+                 "synset stretched into the annotated box (the annotation stays; default 0)");
+  app.add_option("--similar-model-candidates", twin.deviation.similar_model_candidates,
+                 "twin: the similar model is drawn from this many with the closest box "
+                 "proportions");
+  app.add_option("--object-segment-share", twin.object_segment_share,
+                 "twin: a segment goes to the object holding at least this share of its vertices "
+                 "(else to its majority instance; 1 = majority only)");
+  app.add_option("--surface-sigma", twin.deviation.surface_sigma_m,
+                 "twin: scanned surfaces bent by a smooth random field of this standard "
+                 "deviation per axis (m; 0 = off)");
+  app.add_option("--surface-wavelength", twin.deviation.surface_wavelength_m,
+                 "twin: the bending field's wavelength (m)");
   app.add_flag("--dry-run", twin.dry_run,
                "twin: lay out the rooms only (no scanning); writes twin_dry_run.json to --out");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;

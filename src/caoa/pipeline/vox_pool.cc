@@ -31,7 +31,6 @@ namespace {
 constexpr char kRecordFileName[] = "caoa_vox_import.json";
 constexpr char kVariant[] = "scan2cad_vox32";
 
-Json VectorJson(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 Json VectorJson(const Vector3f& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
 Eigen::Vector3d ReadVector(const Json& json, const std::string& path, const std::string& key) {

@@ -408,6 +408,7 @@ Json RecordJson(const TwinScanSummary& s) {
   json["models"] = s.models;
   json["clutter"] = s.clutter;
   json["clutter_planned"] = s.clutter_planned;
+  json["similar_models"] = s.similar_models;
   json["ids_needed"] = s.ids_needed;
   json["vertices"] = s.vertices;
   json["segments"] = s.segments;
@@ -468,6 +469,14 @@ void TwinDeviationOptions::Check() const {
   CAOA_CHECK_INPUT(yaw_sigma_deg >= 0 && yaw_sigma_deg < 90, "deviation.yaw",
                    "must be in [0, 90) deg");
   CAOA_CHECK_INPUT(scale_sigma >= 0 && scale_sigma < 1, "deviation.scale", "must be in [0, 1)");
+  CAOA_CHECK_INPUT(similar_model_share >= 0 && similar_model_share <= 1,
+                   "deviation.similar-model-share", "must be in [0, 1]");
+  CAOA_CHECK_INPUT(similar_model_candidates >= 1, "deviation.similar-model-candidates",
+                   "must be >= 1");
+  CAOA_CHECK_INPUT(surface_sigma_m >= 0 && surface_sigma_m < 0.5, "deviation.surface-sigma",
+                   "must be in [0, 0.5) m");
+  CAOA_CHECK_INPUT(surface_wavelength_m > 0 && surface_waves >= 1, "deviation.surface-wavelength",
+                   "wavelength must be > 0 and waves >= 1");
 }
 
 ScanOptions TwinScanDefaults() {
@@ -487,6 +496,8 @@ void TwinWorldOptions::Check() const {
   CAOA_CHECK_INPUT(!s2c_dir.empty(), "--s2c",
                    "the real S2C-Completion per-scene folder is required");
   CAOA_CHECK_INPUT(DirectoryExists(s2c_dir), s2c_dir, "--s2c: folder not found");
+  CAOA_CHECK_INPUT(object_segment_share > 0 && object_segment_share <= 1, "--object-segment-share",
+                   "must be in (0, 1]");
   CAOA_CHECK_INPUT(split == "train" || split == "val" || split == "all", "--split",
                    "must be train, val or all");
   CAOA_CHECK_INPUT(wall_padding_m >= 0 && wall_padding_m < 2, "wall_padding_m",
@@ -529,6 +540,43 @@ std::vector<std::string> SelectTwinScans(const TwinWorldOptions& options) {
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   return ids;
+}
+
+// The models scanned in place of the annotated ones (TwinDeviationOptions::similar_model_share):
+// its own generator, so that every other draw stays as it is.
+void ChooseSimilarModels(const std::map<std::string, CadLibraryEntry>& index,
+                         const TwinDeviationOptions& deviation, uint64_t seed, TwinLayout* layout) {
+  const size_t n = layout->models.size();
+  layout->scanned_obj_paths.assign(n, "");
+  layout->scanned_box_half.assign(n, Vector3f::Zero());
+  layout->scanned_box_center.assign(n, Vector3f::Zero());
+  if (deviation.similar_model_share <= 0.0) return;
+  Rng rng(seed);
+  for (size_t i = 0; i < n; ++i) {
+    if (!rng.Bernoulli(deviation.similar_model_share)) continue;
+    const CadModel& model = layout->models[i];
+    const Vector3f proportions = model.bbox_half_extent.normalized();
+    std::vector<std::pair<float, const CadLibraryEntry*>> ranked;
+    for (const auto& [key, entry] : index) {
+      if (entry.synset != model.synset || entry.model_id == model.model_id || !entry.has_box ||
+          !(entry.bbox_half_extent.minCoeff() > 0.0f)) {
+        continue;
+      }
+      ranked.emplace_back((entry.bbox_half_extent.normalized() - proportions).norm(), &entry);
+    }
+    if (ranked.empty()) continue;
+    const size_t keep = std::min(
+        ranked.size(), static_cast<size_t>(std::max(1, deviation.similar_model_candidates)));
+    std::partial_sort(
+        ranked.begin(), ranked.begin() + keep, ranked.end(), [](const auto& a, const auto& b) {
+          return a.first < b.first || (a.first == b.first && a.second->Key() < b.second->Key());
+        });
+    const CadLibraryEntry& chosen = *ranked[rng.UniformInt(0, static_cast<int>(keep) - 1)].second;
+    layout->scanned_obj_paths[i] = chosen.obj_path;
+    layout->scanned_box_half[i] = chosen.bbox_half_extent;
+    layout->scanned_box_center[i] = chosen.bbox_center;
+    ++layout->similar_models;
+  }
 }
 
 TwinLayout BuildTwinLayout(const std::string& s2c_path,
@@ -589,6 +637,7 @@ TwinLayout BuildTwinLayout(const std::string& s2c_path,
     layout.ids_needed = std::max(layout.ids_needed, m.scannet_instance_id + 1);
   }
   layout.num_models = static_cast<int>(layout.models.size());
+  ChooseSimilarModels(index, options.deviation, DeriveSeed(seed, "similar models"), &layout);
 
   // The room's axes: the dominant horizontal direction of the models' box axes (modulo 90
   // degrees), weighted by footprint size.
@@ -666,7 +715,7 @@ TwinLayout BuildTwinLayout(const std::string& s2c_path,
     object.color = PaletteColor(&rng);
     if (layout.models[i].category == "display") object.color = Vector3f(0.08f, 0.08f, 0.09f);
     object.room_from_cad = room_from_raw * raw_from_cad[i];
-    if (options.deviation.Enabled()) {
+    if (options.deviation.MovesPlacement()) {
       object.room_from_cad = DeviatedPlacement(object.room_from_cad, layout.models[i],
                                                options.deviation, &deviation_rng);
     }
@@ -685,6 +734,39 @@ TwinLayout BuildTwinLayout(const std::string& s2c_path,
   return layout;
 }
 
+// Bends the mesh (CAD frame, placed by `room_from_cad`) by a smooth random displacement field of
+// `sigma` metres per axis in the room's metric frame (TwinDeviationOptions::surface_sigma_m).
+void BendSurface(const Eigen::Matrix4d& room_from_cad, const TwinDeviationOptions& deviation,
+                 Rng* rng, TriangleMesh* mesh) {
+  const Eigen::Matrix3d linear = room_from_cad.topLeftCorner<3, 3>();
+  const Eigen::Vector3d metres_per_unit(linear.col(0).norm(), linear.col(1).norm(),
+                                        linear.col(2).norm());
+  struct Wave {
+    Eigen::Vector3d k, amplitude;
+    double phase;
+  };
+  std::vector<Wave> waves(static_cast<size_t>(deviation.surface_waves));
+  // Each wave's amplitude gives the sum the wanted variance: a sine of random phase has variance
+  // a^2 / 2 per axis, so a = sigma sqrt(2 / n).
+  const double amplitude = deviation.surface_sigma_m * std::sqrt(2.0 / waves.size());
+  for (Wave& wave : waves) {
+    Eigen::Vector3d direction(rng->Normal(0, 1), rng->Normal(0, 1), rng->Normal(0, 1));
+    direction.normalize();
+    const double wavelength = deviation.surface_wavelength_m * std::exp(rng->Uniform(-0.5, 0.5));
+    wave.k = 2.0 * M_PI / wavelength * direction;
+    wave.amplitude =
+        Eigen::Vector3d(rng->Normal(0, 1), rng->Normal(0, 1), rng->Normal(0, 1)) * amplitude;
+    wave.phase = rng->Uniform(0.0, 2.0 * M_PI);
+  }
+  for (Vector3f& v : mesh->vertices) {
+    const Eigen::Vector3d metric = v.cast<double>().cwiseProduct(metres_per_unit);
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    for (const Wave& wave : waves)
+      offset += wave.amplitude * std::sin(wave.k.dot(metric) + wave.phase);
+    v += offset.cwiseQuotient(metres_per_unit).cast<float>();
+  }
+}
+
 TwinScene SimulateTwinScene(TwinLayout layout, const TwinWorldOptions& options, uint64_t seed) {
   CAOA_CHECK(layout.skip_reason.empty()) << layout.scan_id << ": " << layout.skip_reason;
   for (size_t i = 0; i < layout.models.size(); ++i) {
@@ -694,7 +776,22 @@ TwinScene SimulateTwinScene(TwinLayout layout, const TwinWorldOptions& options, 
     entry.model_id = model.model_id;
     entry.obj_path = layout.model_obj_paths[i];
     const Vector3f half = model.bbox_half_extent, center = model.bbox_center;
-    model.mesh = LoadCadModel(entry).mesh;
+    if (i < layout.scanned_obj_paths.size() && !layout.scanned_obj_paths[i].empty()) {
+      // A similar model stretched from its box into the annotated one.
+      entry.obj_path = layout.scanned_obj_paths[i];
+      model.mesh = LoadCadModel(entry).mesh;
+      const Vector3f from_half = layout.scanned_box_half[i];
+      const Vector3f from_center = layout.scanned_box_center[i];
+      for (Vector3f& v : model.mesh.vertices) {
+        v = center + (v - from_center).cwiseProduct(half).cwiseQuotient(from_half);
+      }
+    } else {
+      model.mesh = LoadCadModel(entry).mesh;
+    }
+    if (options.deviation.surface_sigma_m > 0.0) {
+      Rng bend_rng(DeriveSeed(seed, "bend", i));
+      BendSurface(layout.room.objects[i].room_from_cad, options.deviation, &bend_rng, &model.mesh);
+    }
     // The real file's box (the pool meshes share it: docs/real-cad-pool.md).
     model.bbox_half_extent = half;
     model.bbox_center = center;
@@ -716,7 +813,10 @@ TwinScene SimulateTwinScene(TwinLayout layout, const TwinWorldOptions& options, 
   for (Eigen::Matrix4d& pose : scene.scan.camera_poses) pose = twin.raw_from_room * pose;
   for (Eigen::Matrix4d& pose : scene.scan.true_camera_poses) pose = twin.raw_from_room * pose;
 
-  // Each segment belongs to the majority ground-truth instance of its vertices (-1: none).
+  // Each segment belongs to the majority ground-truth instance of its vertices (-1: none), or to
+  // the object (not structure) holding the most of them when it holds at least
+  // object_segment_share: ScanNet's annotators paint an object by clicking the segments that show
+  // it, so a segment of floor or wall with a chair leg in it goes with the chair.
   const int num_instances = static_cast<int>(scene.geometry.instance_labels.size());
   std::map<int, std::map<int, int>> votes;
   for (size_t v = 0; v < scene.scan.seg_indices.size(); ++v) {
@@ -724,9 +824,18 @@ TwinScene SimulateTwinScene(TwinLayout layout, const TwinWorldOptions& options, 
   }
   std::vector<std::vector<int>> segments_of(num_instances);
   for (const auto& [segment, counts] : votes) {
-    int best = -1, best_count = -1;
+    int best = -1, best_count = -1, best_object = -1, best_object_count = 0, total = 0;
     for (const auto& [instance, count] : counts) {
+      total += count;
       if (count > best_count) best = instance, best_count = count;
+      if (instance >= 0 && !scene.geometry.instance_is_structure[instance] &&
+          count > best_object_count) {
+        best_object = instance, best_object_count = count;
+      }
+    }
+    if (best_object >= 0 && options.object_segment_share < 1.0 &&
+        best_object_count >= options.object_segment_share * total) {
+      best = best_object;
     }
     if (best >= 0) segments_of[best].push_back(segment);
   }
@@ -839,6 +948,7 @@ TwinWorldReport GenerateTwinWorld(const TwinWorldOptions& options) {
     summary.clutter = static_cast<int>(layout.room.objects.size()) - layout.num_models;
     summary.clutter_planned = layout.clutter_planned;
     summary.ids_needed = layout.ids_needed;
+    summary.similar_models = layout.similar_models;
     summary.room_width_m = layout.room.interior.Extent().x();
     summary.room_depth_m = layout.room.interior.Extent().y();
     if (!options.dry_run) {
@@ -913,7 +1023,13 @@ TwinWorldReport GenerateTwinWorld(const TwinWorldOptions& options) {
                      {"deviation",
                       {{"translation_sigma_m", options.deviation.translation_sigma_m},
                        {"yaw_sigma_deg", options.deviation.yaw_sigma_deg},
-                       {"scale_sigma", options.deviation.scale_sigma}}},
+                       {"scale_sigma", options.deviation.scale_sigma},
+                       {"similar_model_share", options.deviation.similar_model_share},
+                       {"similar_model_candidates", options.deviation.similar_model_candidates}}},
+                     {"object_segment_share", options.object_segment_share},
+                     {"surface_sigma_m", options.deviation.surface_sigma_m},
+                     {"surface_wavelength_m", options.deviation.surface_wavelength_m},
+                     {"surface_waves", options.deviation.surface_waves},
                      {"vertex_spacing_m", options.scan.output_vertex_spacing_m},
                      {"tsdf_voxel_m", options.scan.tsdf_voxel_m}});
   return report;

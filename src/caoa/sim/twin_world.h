@@ -58,11 +58,34 @@ const std::vector<TwinClutterShape>& TwinClutterShapes();
 // Scan2CAD alignment (a retrieved CAD of a similar shape, posed by hand): a random turn about the
 // vertical, horizontal shift and per-axis scale, about the bottom centre of its box. The
 // annotation stays the real file; only the scanned geometry moves.
+//
+// The second way a real object differs from its annotation is its shape: the annotated CAD is the
+// most similar ShapeNet model, not the object. With `similar_model_share` > 0, that share of the
+// objects is scanned as another library model of the same synset, one of the
+// `similar_model_candidates` whose box proportions are closest to the annotated one, stretched into
+// the annotated box (the CAD frame box of the real file), so that the scan shows a similar shape of
+// the annotated size in the annotated place: the masks then lie off the annotated CAD where the
+// shapes differ, as the real ones do.
 struct TwinDeviationOptions {
   double translation_sigma_m = 0.0;
   double yaw_sigma_deg = 0.0;
   double scale_sigma = 0.0;  // Of the log of each axis' scale.
-  bool Enabled() const { return translation_sigma_m > 0 || yaw_sigma_deg > 0 || scale_sigma > 0; }
+  double similar_model_share = 0.0;
+  int similar_model_candidates = 5;
+  // The third: the scanned surface is the CAD's bent by a smooth random displacement field (a sum
+  // of `surface_waves` plane waves of wavelength about `surface_wavelength_m` with random
+  // directions), `surface_sigma_m` standard deviation per axis (metres, 0 = off): the real object
+  // bulges and sags where its CAD does not, and the fused surface drifts by centimetres.
+  double surface_sigma_m = 0.0;
+  double surface_wavelength_m = 0.5;
+  int surface_waves = 6;
+  bool Enabled() const {
+    return translation_sigma_m > 0 || yaw_sigma_deg > 0 || scale_sigma > 0 ||
+           similar_model_share > 0 || surface_sigma_m > 0;
+  }
+  bool MovesPlacement() const {
+    return translation_sigma_m > 0 || yaw_sigma_deg > 0 || scale_sigma > 0;
+  }
   void Check() const;
 };
 
@@ -86,6 +109,10 @@ struct TwinWorldOptions {
   double ceiling_height_m = 2.5;     // Above the floor (or 0.1 m above the highest model).
   double ceiling_probability = 0.3;  // Real scans rarely capture the ceiling (RoomOptions).
   double window_probability = 0.45;  // Per free wall (RoomOptions' rooms).
+  // A segment goes to the object (not wall / floor / ceiling) holding the most of its vertices
+  // when that object holds at least this share of them, else to its majority instance
+  // (1 = majority only). Calibrated on the real scene0000_00 (docs/twin-world.md).
+  double object_segment_share = 1.0;
   TwinClutterOptions clutter;
   TwinDeviationOptions deviation;
   // The scan: ScanOptions with the twin's defaults (TwinScanDefaults()); the frame count grows
@@ -114,6 +141,11 @@ struct TwinLayout {
   RoomLayout room;               // objects: the real models first (in file order), then clutter.
   std::vector<CadModel> models;  // One per real model (boxes; meshes once loaded).
   std::vector<std::string> model_obj_paths;  // Their library meshes.
+  // Per real model: the library model scanned in its place ("" = itself; TwinDeviationOptions),
+  // with that model's box (CAD frame) to stretch into the annotated one.
+  std::vector<std::string> scanned_obj_paths;
+  std::vector<Vector3f> scanned_box_half, scanned_box_center;
+  int similar_models = 0;  // Real models scanned as a similar model.
   Eigen::Matrix4d raw_from_room = Eigen::Matrix4d::Identity();
   int num_models = 0;       // Real models (= room.objects that are annotated).
   int clutter_planned = 0;  // Clutter objects drawn; room.objects holds those that fit.
@@ -149,8 +181,8 @@ struct TwinScanSummary {
   std::string skip_reason;  // Empty: built.
   bool kept = false;        // Done by an earlier run (--resume).
   int models = 0, clutter = 0, vertices = 0, segments = 0, groups = 0;
-  int clutter_planned = 0, ids_needed = 0;  // TwinLayout's.
-  int empty_groups = 0;                     // TwinScene's.
+  int clutter_planned = 0, ids_needed = 0, similar_models = 0;  // TwinLayout's.
+  int empty_groups = 0;                                         // TwinScene's.
   double room_width_m = 0, room_depth_m = 0;
   double seconds = 0;      // Wall clock.
   double cpu_seconds = 0;  // CPU time of the process over the scan (all threads).

@@ -13,6 +13,7 @@
 #include "caoa/sim/cad_generator.h"
 #include "caoa/sim/simulate_job.h"
 #include "caoa/testing/testing.h"
+#include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/progress.h"
 #include "caoa/util/random.h"
@@ -361,6 +362,87 @@ TEST(TwinWorldRealTest, LaysOutScene0000WithAll27ModelsAtTheirPoses) {
   // (9 .. 42), more than the 0.78 per model measured on the same scan.
   EXPECT_EQ(layout.ids_needed, 43);
   EXPECT_EQ(layout.clutter_planned, 22);
+}
+
+}  // namespace
+}  // namespace caoa
+
+namespace caoa {
+namespace {
+
+// A share of the objects is scanned as a similar model of the same synset, stretched into the
+// annotated box; nothing else of the layout moves.
+TEST(TwinSimilarModels, ScansASimilarModelInTheAnnotatedBox) {
+  Progress::SetEnabled(false);
+  const ScopedTempDir dir;
+  const CadModel chair = GenerateCadModel("chair", 11);
+  const CadModel other_chair = GenerateCadModel("chair", 21);
+  const CadModel table = GenerateCadModel("table", 12);
+  WriteCadLibrary(dir.File("library"), {chair, other_chair, table});
+  CreateDirectories(dir.File("s2c"));
+  ScanAnnotation a;
+  a.id_scan = "scene0003_00";
+  a.world_from_scan = WorldFromScan();
+  a.aligned_models = {Place(table, 1.0, 1.0, 0.0, 0.0, {1.2, 0.75, 0.7}, 0),
+                      Place(chair, 1.0, 0.3, 0.0, 0.0, {0.5, 0.85, 0.5}, 1)};
+  const std::string s2c = dir.File("s2c/s2c_v2_completion_scene0003_00.json");
+  WriteS2cScene(s2c, a);
+  std::map<std::string, CadLibraryEntry> index;
+  for (const CadLibraryEntry& e : ListCadLibrary(dir.File("library"))) index[e.Key()] = e;
+  TwinWorldOptions options;
+  options.library_dir = dir.File("library");
+  options.s2c_dir = dir.File("s2c");
+  options.split = "all";
+  options.min_frames = options.max_frames = 16;
+  options.scan.frame_stride_px = 4;
+  TwinWorldOptions similar = options;
+  similar.deviation.similar_model_share = 1.0;
+  EXPECT_TRUE(similar.deviation.Enabled());
+  EXPECT_FALSE(similar.deviation.MovesPlacement());
+  const TwinLayout plain = BuildTwinLayout(s2c, index, options, 3);
+  const TwinLayout swapped = BuildTwinLayout(s2c, index, similar, 3);
+  EXPECT_EQ(plain.similar_models, 0);
+  // The table has no other table; the chair is scanned as the other chair.
+  EXPECT_EQ(swapped.similar_models, 1);
+  EXPECT_EQ(swapped.scanned_obj_paths[0], "");
+  EXPECT_EQ(swapped.scanned_obj_paths[1],
+            index.at(other_chair.synset + "_" + other_chair.model_id).obj_path);
+  for (int m = 0; m < 2; ++m) {
+    EXPECT_TRUE(
+        plain.room.objects[m].room_from_cad.isApprox(swapped.room.objects[m].room_from_cad));
+  }
+  const TwinScene scene = SimulateTwinScene(swapped, similar, 3);
+  const CadModel& scanned = scene.layout.models[1];
+  const Aabb box = Aabb::FromPoints(scanned.mesh.vertices);
+  const Vector3f lo =
+      a.aligned_models[1].center.cast<float>() - a.aligned_models[1].bbox.cast<float>();
+  const Vector3f hi =
+      a.aligned_models[1].center.cast<float>() + a.aligned_models[1].bbox.cast<float>();
+  EXPECT_LT((box.min - lo).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((box.max - hi).cwiseAbs().maxCoeff(), 1e-3);
+  // Bent surfaces: the same vertices, moved by about surface_sigma_m (metres) per axis.
+  TwinWorldOptions bent = options;
+  bent.deviation.surface_sigma_m = 0.03;
+  const TwinScene straight = SimulateTwinScene(plain, options, 3);
+  const TwinScene bent_scene = SimulateTwinScene(plain, bent, 3);
+  const TriangleMesh& a_mesh = straight.layout.models[0].mesh;
+  const TriangleMesh& b_mesh = bent_scene.layout.models[0].mesh;
+  ASSERT_EQ(a_mesh.vertices.size(), b_mesh.vertices.size());
+  const Eigen::Matrix3d linear = plain.room.objects[0].room_from_cad.topLeftCorner<3, 3>();
+  double sum_squared = 0.0;
+  for (size_t v = 0; v < a_mesh.vertices.size(); ++v) {
+    sum_squared +=
+        (linear * (b_mesh.vertices[v] - a_mesh.vertices[v]).cast<double>()).squaredNorm() / 3.0;
+  }
+  const double rms_per_axis = std::sqrt(sum_squared / a_mesh.vertices.size());
+  EXPECT_GT(rms_per_axis, 0.01);
+  EXPECT_LT(rms_per_axis, 0.08);
+  TwinWorldOptions bad = options;
+  bad.deviation.similar_model_share = 1.5;
+  EXPECT_THROW(bad.deviation.Check(), InputError);
+  bad = options;
+  bad.deviation.surface_sigma_m = -0.1;
+  EXPECT_THROW(bad.deviation.Check(), InputError);
 }
 
 }  // namespace
