@@ -157,9 +157,10 @@ int RunSimulate(int argc, char** argv) {
                  "twin: scanned objects deviate from their annotation: translation sigma (m), "
                  "yaw sigma (deg), log-scale sigma; default 0 0 0 (off)")
       ->expected(3);
-  app.add_option("--similar-models", twin.deviation.similar_model_share,
-                 "twin: share of the objects scanned as a similar library model of the same "
-                 "synset stretched into the annotated box (the annotation stays; default 0)");
+  app.add_option(
+      "--similar-models", twin.deviation.similar_model_share,
+      "twin: share of the objects scanned as a similar library model of the same "
+      "synset stretched into the annotated box (the annotation stays; default 0.2, 0 = off)");
   app.add_option("--similar-model-candidates", twin.deviation.similar_model_candidates,
                  "twin: the similar model is drawn from this many with the closest box "
                  "proportions");
@@ -168,7 +169,7 @@ int RunSimulate(int argc, char** argv) {
                  "(else to its majority instance; 1 = majority only)");
   app.add_option("--surface-sigma", twin.deviation.surface_sigma_m,
                  "twin: scanned surfaces bent by a smooth random field of this standard "
-                 "deviation per axis (m; 0 = off)");
+                 "deviation per axis (m; default 0.03, 0 = off)");
   app.add_option("--surface-wavelength", twin.deviation.surface_wavelength_m,
                  "twin: the bending field's wavelength (m)");
   app.add_flag("--dry-run", twin.dry_run,

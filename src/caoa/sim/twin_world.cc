@@ -463,6 +463,13 @@ void TwinClutterOptions::Check() const {
   CAOA_CHECK_INPUT(max_attempts >= 1, "clutter.max_attempts", "must be >= 1");
 }
 
+TwinDeviationOptions TwinDeviationOptions::Off() {
+  TwinDeviationOptions off;
+  off.similar_model_share = 0.0;
+  off.surface_sigma_m = 0.0;
+  return off;
+}
+
 void TwinDeviationOptions::Check() const {
   CAOA_CHECK_INPUT(translation_sigma_m >= 0 && translation_sigma_m < 1, "deviation.translation",
                    "must be in [0, 1) m");

@@ -53,11 +53,10 @@ struct TwinClutterShape {
 };
 const std::vector<TwinClutterShape>& TwinClutterShapes();
 
-// Off by default (the scanned objects are the annotated CAD models at the annotated poses). When
-// on, each scanned object deviates from its annotation as a real object deviates from its
-// Scan2CAD alignment (a retrieved CAD of a similar shape, posed by hand): a random turn about the
-// vertical, horizontal shift and per-axis scale, about the bottom centre of its box. The
-// annotation stays the real file; only the scanned geometry moves.
+// How each scanned object deviates from its annotation, as a real object deviates from its
+// Scan2CAD alignment (a retrieved CAD of a similar shape, posed by hand); the annotation stays the
+// real file, only the scanned geometry changes. The first way (off by default): a random turn
+// about the vertical, horizontal shift and per-axis scale, about the bottom centre of its box.
 //
 // The second way a real object differs from its annotation is its shape: the annotated CAD is the
 // most similar ShapeNet model, not the object. With `similar_model_share` > 0, that share of the
@@ -70,13 +69,15 @@ struct TwinDeviationOptions {
   double translation_sigma_m = 0.0;
   double yaw_sigma_deg = 0.0;
   double scale_sigma = 0.0;  // Of the log of each axis' scale.
-  double similar_model_share = 0.0;
+  // Defaults: calibrated on the real scene0000_00 against its twin with `caoa scan-stats` and
+  // scripts/twin_vs_real.sh (docs/twin-world.md, "Measured against the real scan").
+  double similar_model_share = 0.2;
   int similar_model_candidates = 5;
   // The third: the scanned surface is the CAD's bent by a smooth random displacement field (a sum
   // of `surface_waves` plane waves of wavelength about `surface_wavelength_m` with random
   // directions), `surface_sigma_m` standard deviation per axis (metres, 0 = off): the real object
   // bulges and sags where its CAD does not, and the fused surface drifts by centimetres.
-  double surface_sigma_m = 0.0;
+  double surface_sigma_m = 0.03;
   double surface_wavelength_m = 0.5;
   int surface_waves = 6;
   bool Enabled() const {
@@ -86,6 +87,8 @@ struct TwinDeviationOptions {
   bool MovesPlacement() const {
     return translation_sigma_m > 0 || yaw_sigma_deg > 0 || scale_sigma > 0;
   }
+  // Every deviation off: the scanned objects are exactly the annotated CAD models.
+  static TwinDeviationOptions Off();
   void Check() const;
 };
 

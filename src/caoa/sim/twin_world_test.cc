@@ -85,6 +85,7 @@ class TwinWorldTest : public ::testing::Test {
     b.aligned_models = {Place(cabinet_, 0.5, 0.5, 0.0, 0.0, {0.8, 0.9, 0.45}, 0),
                         Place(chair_, 1.5, 0.6, 0.0, 1.0, {0.5, 0.85, 0.5}, 1)};
     WriteS2cScene(S2cFile("scene0002_00"), b);
+    options_.deviation = TwinDeviationOptions::Off();  // Exact models unless a test deviates.
     options_.library_dir = dir_.File("library");
     options_.s2c_dir = dir_.File("s2c");
     options_.split = "all";
@@ -153,6 +154,9 @@ TEST_F(TwinWorldTest, PlacesTheRealModelsAtTheirPosesInTheRawFrame) {
 
 TEST_F(TwinWorldTest, DeviationMovesOnlyTheScannedObjectsAndIsOffByDefault) {
   EXPECT_FALSE(options_.deviation.Enabled());
+  // The calibrated defaults bend surfaces and swap some models, but never move a placement.
+  EXPECT_TRUE(TwinDeviationOptions().Enabled());
+  EXPECT_FALSE(TwinDeviationOptions().MovesPlacement());
   TwinWorldOptions deviated = options_;
   deviated.deviation.translation_sigma_m = 0.05;
   deviated.deviation.yaw_sigma_deg = 5;
@@ -390,6 +394,7 @@ TEST(TwinSimilarModels, ScansASimilarModelInTheAnnotatedBox) {
   std::map<std::string, CadLibraryEntry> index;
   for (const CadLibraryEntry& e : ListCadLibrary(dir.File("library"))) index[e.Key()] = e;
   TwinWorldOptions options;
+  options.deviation = TwinDeviationOptions::Off();
   options.library_dir = dir.File("library");
   options.s2c_dir = dir.File("s2c");
   options.split = "all";
