@@ -72,14 +72,29 @@ double QuantiseDepth(double z, double step_at_1m) {
 
 struct SurfaceQuery::Impl {
   open3d::t::geometry::RaycastingScene scene;
+  std::vector<int> mesh_face;  // Scene primitive -> face of the mesh.
 };
 
 SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
   CAOA_CHECK(!mesh.empty()) << "cannot query an empty mesh";
-  o3c::Tensor faces = o3c::Tensor::Empty({static_cast<int64_t>(mesh.NumFaces()), 3}, o3c::UInt32);
-  uint32_t* face_data = faces.GetDataPtr<uint32_t>();
+  // Faces of (almost) no area are left out: Embree's closest-point query through Open3D 0.16
+  // aborts on an assertion for some slivers (a bent real model of the ScanNet twin hit it), and
+  // such a face is never the only closest surface.
   for (size_t f = 0; f < mesh.NumFaces(); ++f) {
-    for (int k = 0; k < 3; ++k) face_data[3 * f + k] = static_cast<uint32_t>(mesh.faces[f][k]);
+    const Vector3f& a = mesh.vertices[mesh.faces[f][0]];
+    const Vector3f& b = mesh.vertices[mesh.faces[f][1]];
+    const Vector3f& c = mesh.vertices[mesh.faces[f][2]];
+    const double twice_area = (b - a).cast<double>().cross((c - a).cast<double>()).norm();
+    if (std::isfinite(twice_area) && twice_area > 1e-12)
+      impl_->mesh_face.push_back(static_cast<int>(f));
+  }
+  CAOA_CHECK(!impl_->mesh_face.empty()) << "cannot query a mesh without area";
+  o3c::Tensor faces =
+      o3c::Tensor::Empty({static_cast<int64_t>(impl_->mesh_face.size()), 3}, o3c::UInt32);
+  uint32_t* face_data = faces.GetDataPtr<uint32_t>();
+  for (size_t i = 0; i < impl_->mesh_face.size(); ++i) {
+    const Vector3i& face = mesh.faces[impl_->mesh_face[i]];
+    for (int k = 0; k < 3; ++k) face_data[3 * i + k] = static_cast<uint32_t>(face[k]);
   }
   impl_->scene.AddTriangles(FloatTensor(mesh.vertices), faces);
 }
@@ -118,7 +133,7 @@ ClosestSurface SurfaceQuery::Closest(const Points& queries) {
     const Vector3f point(p_data[3 * i], p_data[3 * i + 1], p_data[3 * i + 2]);
     const Vector3f normal(n_data[3 * i], n_data[3 * i + 1], n_data[3 * i + 2]);
     closest.point[i] = point;
-    closest.face[i] = static_cast<int>(id_data[i]);
+    closest.face[i] = id_data[i] < impl_->mesh_face.size() ? impl_->mesh_face[id_data[i]] : -1;
     closest.distance[i] = (point - queries[i]).norm();
     closest.normal[i] = normal.norm() > 0.0f ? Vector3f(normal.normalized()) : Vector3f::Zero();
   }

@@ -748,6 +748,9 @@ void BendSurface(const Eigen::Matrix4d& room_from_cad, const TwinDeviationOption
   const Eigen::Matrix3d linear = room_from_cad.topLeftCorner<3, 3>();
   const Eigen::Vector3d metres_per_unit(linear.col(0).norm(), linear.col(1).norm(),
                                         linear.col(2).norm());
+  // A flat model (a real annotation with a zero scale on one axis) stays as it is: bending it
+  // would turn its collapsed faces into slivers that closest-point queries cannot handle.
+  if (metres_per_unit.minCoeff() < 1e-4) return;
   struct Wave {
     Eigen::Vector3d k, amplitude;
     double phase;
