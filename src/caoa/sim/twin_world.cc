@@ -463,6 +463,13 @@ void TwinClutterOptions::Check() const {
   CAOA_CHECK_INPUT(max_attempts >= 1, "clutter.max_attempts", "must be >= 1");
 }
 
+TwinDeviationOptions TwinDeviationOptions::Off() {
+  TwinDeviationOptions off;
+  off.similar_model_share = 0.0;
+  off.surface_sigma_m = 0.0;
+  return off;
+}
+
 void TwinDeviationOptions::Check() const {
   CAOA_CHECK_INPUT(translation_sigma_m >= 0 && translation_sigma_m < 1, "deviation.translation",
                    "must be in [0, 1) m");
@@ -741,6 +748,9 @@ void BendSurface(const Eigen::Matrix4d& room_from_cad, const TwinDeviationOption
   const Eigen::Matrix3d linear = room_from_cad.topLeftCorner<3, 3>();
   const Eigen::Vector3d metres_per_unit(linear.col(0).norm(), linear.col(1).norm(),
                                         linear.col(2).norm());
+  // A flat model (a real annotation with a zero scale on one axis) stays as it is: bending it
+  // would turn its collapsed faces into slivers that closest-point queries cannot handle.
+  if (metres_per_unit.minCoeff() < 1e-4) return;
   struct Wave {
     Eigen::Vector3d k, amplitude;
     double phase;
