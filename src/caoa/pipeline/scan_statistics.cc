@@ -418,14 +418,20 @@ std::string ScanStatisticsMarkdown(const Json& statistics, const Json* reference
 }
 
 ScanStatisticsReport RunScanStatisticsJob(const ScanStatisticsOptions& options) {
+  // The reference first: a bad one fails before minutes of measuring, and before any output.
+  Json reference;
+  if (!options.reference.empty()) {
+    reference = ReadJsonFile(options.reference);
+    CAOA_CHECK_INPUT(reference.is_object() && reference.contains("summary") &&
+                         reference.at("summary").is_object(),
+                     options.reference, "not a statistics.json of `caoa scan-stats` (no summary)");
+  }
   ScanStatisticsReport report;
   report.statistics = MeasureScanStatistics(options);
   CAOA_CHECK_INPUT(
       !report.statistics.scans.empty(), options.scans.front(),
       "no scan could be measured (" << report.statistics.skipped.size() << " skipped)");
   const Json json = ScanStatisticsJson(report.statistics, options);
-  Json reference;
-  if (!options.reference.empty()) reference = ReadJsonFile(options.reference);
   CreateDirectories(options.out_dir);
   report.json_path = JoinPaths(options.out_dir, "statistics.json");
   report.markdown_path = JoinPaths(options.out_dir, "statistics.md");

@@ -92,6 +92,17 @@ TEST_F(SimulatedScanStatistics, RefusesBadInput) {
   options = Options("bad");
   options.observed_tolerances_m = {0.0};
   EXPECT_THROW(options.Check(), InputError);
+  // A reference that is not a statistics.json: refused, naming it, before anything is written.
+  options = Options("bad_reference");
+  options.reference = dir_->File("not_statistics.json");
+  WriteTestFile(options.reference, R"({"label": "x"})");
+  try {
+    RunScanStatisticsJob(options);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("not_statistics.json"), std::string::npos);
+  }
+  EXPECT_FALSE(FileExists(JoinPaths(options.out_dir, "statistics.json")));
   // A scan the annotations do not hold: one scan alone fails naming the annotation path.
   options = Options("bad");
   const std::string empty_annotation = dir_->File("other.json");
