@@ -289,6 +289,8 @@ int RunBenchmarkCommand(int argc, char** argv) {
                "caoa benchmark");
   app.add_option("--world", options.world_dir, "simulated world (e.g. out/val)")->required();
   app.add_option("--models", options.models_dir, "weights incl. ablations (shipped models)");
+  app.add_option("--library", options.library_dir,
+                 "CAD library (default <world>/shapenet; a ScanNet twin: the pool its world.json names)");
   app.add_option("--work", options.work_dir, "alignment outputs");
   app.add_option("--docs", options.docs_dir, "Markdown / CSV / PNG output");
   app.add_option("--max-scans", options.max_scans, "CAOA rows: first N scans (0 = all)");

@@ -57,6 +57,7 @@ caoa_add_test(caoa_model_assignment_test SOURCES model_assignment_test.cc DEPS c
 # The pictures of completions and of dataset samples (capcm/ and dataset/ do not draw).
 caoa_add_test(caoa_pictures_test SOURCES pictures_test.cc DEPS caoa_pipeline)
 caoa_add_test(caoa_box_eval_test SOURCES box_eval_test.cc DEPS caoa_pipeline)
+caoa_add_test(caoa_benchmark_options_test SOURCES benchmark_test.cc DEPS caoa_pipeline)
 # `caoa benchmark-scan` on the real scene0000_00 (skipped without ../shared/data/real).
 caoa_add_test(caoa_scan_benchmark_test SOURCES scan_benchmark_test.cc DEPS caoa_pipeline
               TIMEOUT 300)

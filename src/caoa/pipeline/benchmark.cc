@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "caoa/io/categories.h"
+#include "caoa/io/json.h"
 #include "caoa/io/prediction_csv.h"
 #include "caoa/io/scan2cad.h"
 #include "caoa/pipeline/align_job.h"
@@ -20,12 +21,42 @@
 
 namespace caoa {
 
+namespace {
+// A world's world.json (written by `caoa simulate`), or null when it has none.
+Json WorldRecord(const std::string& world_dir) {
+  const std::string path = JoinPaths(world_dir, "world.json");
+  return FileExists(path) ? ReadJsonFile(path) : Json();
+}
+}  // namespace
+
+std::string BenchmarkRunOptions::LibraryDir() const {
+  if (!library_dir.empty()) return library_dir;
+  const std::string own = JoinPaths(world_dir, "shapenet");
+  if (DirectoryExists(own)) return own;
+  // A ScanNet twin has no library of its own: world.json names the pool it was built from.
+  const Json record = WorldRecord(world_dir);
+  if (record.is_object() && record.contains("library") && record["library"].is_string()) {
+    return record["library"].get<std::string>();
+  }
+  return own;
+}
+
+bool BenchmarkRunOptions::IsTwinWorld() const {
+  const Json record = WorldRecord(world_dir);
+  return record.is_object() && record.value("name", std::string()) == "twin";
+}
+
 void BenchmarkRunOptions::Check() const {
   CAOA_CHECK_INPUT(DirectoryExists(JoinPaths(world_dir, "scans")), world_dir,
                    "not a simulated world (no scans/ folder)");
   CAOA_CHECK_INPUT(FileExists(JoinPaths(world_dir, "scan2cad/full_annotations.json")), world_dir,
                    "no scan2cad/full_annotations.json (run `caoa simulate` to the end)");
   CAOA_CHECK_INPUT(DirectoryExists(models_dir), models_dir, "models folder not found");
+  const std::string library = LibraryDir();
+  CAOA_CHECK_INPUT(DirectoryExists(library), library,
+                   (library_dir.empty() ? "CAD library not found (the world's shapenet/ or the "
+                                          "pool its world.json names; give --library)"
+                                        : "CAD library folder not found"));
   CAOA_CHECK_INPUT(!work_dir.empty() && !docs_dir.empty(), "--work/--docs", "required");
   CAOA_CHECK_INPUT(max_scans >= 0 && baseline_max_scans >= 0, "--max-scans", "must be >= 0");
   for (const RuntimeWorld& world : runtime_worlds) {
@@ -115,7 +146,7 @@ AlignJobOptions JobFor(const BenchmarkRunOptions& options, const RowSpec& spec, 
                        const std::vector<std::string>& scans, const std::string& out_dir) {
   AlignJobOptions job;
   job.scans = scans;
-  job.library = JoinPaths(options.world_dir, "shapenet");
+  job.library = options.LibraryDir();
   job.models_dir = options.models_dir;
   job.out_dir = out_dir;
   job.masks = gt_masks ? MaskSource::kGroundTruth : MaskSource::kSegmenter;
@@ -187,8 +218,8 @@ std::string Table1Csv(const std::vector<BenchmarkRow>& rows) {
     for (size_t at = label.find('"'); at != std::string::npos; at = label.find('"', at + 2)) {
       label.insert(at, 1, '"');
     }
-    out += (quote ? "\"" + label + "\"" : label) + "," + row.masks + "," +
-           std::to_string(row.scans);
+    out +=
+        (quote ? "\"" + label + "\"" : label) + "," + row.masks + "," + std::to_string(row.scans);
     for (BenchmarkClass c : AllBenchmarkClasses()) out += "," + Cell(Percent(row.result, c));
     out += "," + Cell(100.0 * row.result.ClassAverage()) + "," +
            Cell(100.0 * row.result.InstanceAverage()) + "," + std::to_string(row.result.Aligned()) +
@@ -292,8 +323,8 @@ std::vector<std::string> CheckClaims(const std::vector<BenchmarkRow>& rows) {
       const BenchmarkRow* without = FindRow(rows, full + row, masks);
       if (with == nullptr || without == nullptr) continue;
       char text[256];
-      std::snprintf(text, sizeof(text), "our addition, not in the paper: %s adds %+.2f points (%s vs %s)",
-                    what.c_str(),
+      std::snprintf(text, sizeof(text),
+                    "our addition, not in the paper: %s adds %+.2f points (%s vs %s)", what.c_str(),
                     100.0 * (with->result.InstanceAverage() - without->result.InstanceAverage()),
                     RowLabel(*with).c_str(), RowLabel(*without).c_str());
       claims.push_back(text);
@@ -310,6 +341,7 @@ std::vector<RuntimeRow> MeasureRuntime(const BenchmarkRunOptions& options) {
     const std::string& world_dir = world.world_dir;
     BenchmarkRunOptions local = options;
     local.world_dir = world_dir;
+    local.library_dir.clear();  // Runtime worlds are procedural: their own shapenet/.
     const std::vector<std::string> scans = ListScanFolders(JoinPaths(world_dir, "scans"));
     RuntimeRow row;
     row.objects = world.objects;
@@ -405,15 +437,20 @@ BenchmarkReport RunBenchmark(const BenchmarkRunOptions& options_in) {
   report.runtime = MeasureRuntime(options);
 
   // Markdown.
-  std::string md = "# Benchmark on the simulated validation world\n\n";
+  const bool twin = options.IsTwinWorld();
+  std::string md = twin ? "# Benchmark on a ScanNet twin world\n\n"
+                        : "# Benchmark on the simulated validation world\n\n";
   md += "Regenerated by:\n\n```bash\n" + options.command + "\n```\n\n";
-  md += StrCat("Machine: ", CpuName(), ", ", std::thread::hardware_concurrency(),
-               " hardware threads, CPU only (LibTorch ",
-               options.num_threads == 0 ? std::string("all cores")
-                                        : std::to_string(options.num_threads) + " threads",
-               "). World: `", options.world_dir, "`; masks: ground truth (the scans' ",
-               "aggregations) and ", options.segment ? options.segmenter_name : "(none)",
-               ". The paper's rows are on real ScanNet; ours on simulated scans.\n\n");
+  md +=
+      StrCat("Machine: ", CpuName(), ", ", std::thread::hardware_concurrency(),
+             " hardware threads, CPU only (LibTorch ",
+             options.num_threads == 0 ? std::string("all cores")
+                                      : std::to_string(options.num_threads) + " threads",
+             "). World: `", options.world_dir, "`; CAD library: `", options.LibraryDir(),
+             "`; masks: ground truth (the scans' ", "aggregations) and ",
+             options.segment ? options.segmenter_name : "(none)",
+             ". The paper's rows are on real ScanNet; ours on simulated scans",
+             twin ? " (twins of real ScanNet layouts with the real Scan2CAD models)" : "", ".\n\n");
   md += "## Table 1: alignment accuracy (%)\n\n" + Table1Markdown(report.rows) + "\n";
   md += "All nine benchmark classes (ours):\n\n";
   std::vector<std::pair<std::string, BenchmarkResult>> nine;

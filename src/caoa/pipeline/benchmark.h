@@ -22,12 +22,16 @@ struct RuntimeWorld {
 };
 
 struct BenchmarkRunOptions {
-  std::string world_dir;   // scans/, shapenet/, scan2cad/ (a `caoa simulate` world).
-  std::string models_dir;  // The shipped weights plus the ablations' (models/README.md).
-  std::string work_dir;    // Alignment outputs of every row (<work>/<row>/...).
-  std::string docs_dir;    // benchmark.md, benchmark_table1.csv, *.png.
-  std::string command;     // The command line, quoted in the Markdown.
-  int max_scans = 0;           // CAOA rows: the first N scans (sorted); 0 = all.
+  std::string world_dir;  // scans/, shapenet/, scan2cad/ (a `caoa simulate` world).
+  // The CAD library of the CAOA and baseline rows; empty = <world>/shapenet (a procedural world)
+  // or, for a ScanNet twin (`caoa simulate --world twin`, no shapenet/), the pool its world.json
+  // names.
+  std::string library_dir;
+  std::string models_dir;       // The shipped weights plus the ablations' (models/README.md).
+  std::string work_dir;         // Alignment outputs of every row (<work>/<row>/...).
+  std::string docs_dir;         // benchmark.md, benchmark_table1.csv, *.png.
+  std::string command;          // The command line, quoted in the Markdown.
+  int max_scans = 0;            // CAOA rows: the first N scans (sorted); 0 = all.
   int baseline_max_scans = 25;  // FPFH / SHOT rows (about 1 s per object): the first N scans.
   bool run_baselines = true;
   std::vector<RuntimeWorld> runtime_worlds;  // The runtime table's rows; empty = no table.
@@ -36,7 +40,9 @@ struct BenchmarkRunOptions {
   // the report says so).
   std::function<ScanObjects(const ScanNetScene&)> segment;
   std::string segmenter_name = "built-in segmenter";
-  void Check() const;  // Throws InputError.
+  std::string LibraryDir() const;  // library_dir, or the world's library as above.
+  bool IsTwinWorld() const;        // world.json says "twin".
+  void Check() const;              // Throws InputError.
 };
 
 struct BenchmarkRow {
