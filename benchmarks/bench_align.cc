@@ -27,7 +27,8 @@ const Inputs& BenchInputs() {
     const CadModel model = GenerateCadModel("chair", 7);
     Inputs in;
     in.cad = SampleMeshPoints(model.mesh, 2048, 1);
-    const Pose9 pose(Eigen::Vector3d(1, 0.5, 2), RotationAboutY(0.6), Eigen::Vector3d(0.7, 0.9, 0.6));
+    const Pose9 pose(Eigen::Vector3d(1, 0.5, 2), RotationAboutY(0.6),
+                     Eigen::Vector3d(0.7, 0.9, 0.6));
     in.object = TransformedPoints(pose.Matrix(), SampleMeshPoints(model.mesh, 2048, 2));
     in.sem.assign(128, 0.1f);
     return in;
@@ -35,16 +36,24 @@ const Inputs& BenchInputs() {
   return inputs;
 }
 
+// Args: {objects per batch, backbone: 0 dense stand-in, 1 sparse compact, 2 sparse paper}.
 void BM_OcamPredict(benchmark::State& state) {
   const Inputs& in = BenchInputs();
   const int batch = static_cast<int>(state.range(0));
-  const AlignmentNet net;
+  OcamOptions options;
+  if (state.range(1) > 0) {
+    options.backbone = "sparse";
+    options.backbone_config = state.range(1) == 1 ? "compact" : "paper";
+  }
+  const AlignmentNet net(options);
   std::vector<OcamInput> inputs(batch, OcamInput{&in.object, &in.cad, &in.sem});
   for (auto _ : state) benchmark::DoNotOptimize(net.PredictBatch(inputs));
   state.counters["s_per_object"] = benchmark::Counter(
       batch, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["params"] = static_cast<double>(net.NumParameters());
+  state.counters["MMAC/object"] = static_cast<double>(net.LastMultiplyAddsPerObject()) / 1e6;
 }
-BENCHMARK(BM_OcamPredict)->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OcamPredict)->ArgsProduct({{1, 16}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 void BM_SemEmbed(benchmark::State& state) {
   const Inputs& in = BenchInputs();

@@ -1,4 +1,5 @@
-// OCAM, the object-CAD alignment module: a Siamese dense 3D CNN encodes the (completed) object
+// OCAM, the object-CAD alignment module: a Siamese 3D CNN (the dense occupancy stand-in, or
+// MinkowskiFCNN on the sparse engine: OcamOptions::backbone) encodes the (completed) object
 // points and the CAD points with shared weights; the two feature vectors and SEM's symmetry
 // vector are concatenated and three MLP heads regress the 9-DoF pose scan_from_cad:
 //   translation: offset from the object's centroid, in the normalised object frame (ObjectFrame);
@@ -23,25 +24,39 @@
 namespace caoa {
 
 struct OcamOptions {
-  // Dense occupancy grid: the CPU stand-in for MinkowskiEngine's sparse FCNN. Objects are
-  // normalised to a unit box diagonal around their centroid; [-0.8, 0.8]^3 holds such an object
-  // wherever the centroid sits in its box (up to clipping of thin extremities). 32^3 cells are
-  // 5 cm for a 1 m object, the voxel size sparse backbones use on indoor scans, and cost ~13 M
-  // multiply-adds per grid with three stride-2 convolutions; 24^3 (6.7 cm) loses chair legs and
-  // table rims, 48^3 costs 3.4x more for detail the completed points do not have.
+  // The Siamese backbone:
+  //   "dense": the CPU stand-in below (occupancy grid, three stride-2 convolutions, the last grid
+  //            flattened), the shipped models/caoa/ocam.pt;
+  //   "sparse": MinkowskiFCNN (nn/sparse/minkowski_fcnn.h) in the configuration
+  //            `backbone_config` ("compact" or "paper"), on the points of each set in the
+  //            normalised frame (object: ObjectFrame; CAD: its own unit-diagonal frame) at
+  //            voxels of `voxel_size`; per-point features are the point's x, y, z in that frame,
+  //            lifted by the per-point MLP and averaged per voxel; global max + average pooling;
+  //            the FCNN's head ends in feature_dim features.
+  // Files written before these options existed hold a dense network and load as such.
+  std::string backbone = "dense";
+  std::string backbone_config = "compact";
+  // 5 cm for a 1 m object: the dense grid's cell and MinkowskiEngine's ModelNet voxel.
+  float voxel_size = 0.05f;
+  // backbone "dense": an occupancy grid, the CPU stand-in for MinkowskiEngine's sparse FCNN.
+  // Objects are normalised to a unit box diagonal around their centroid; [-0.8, 0.8]^3 holds such
+  // an object wherever the centroid sits in its box (up to clipping of thin extremities). 32^3
+  // cells are 5 cm for a 1 m object, the voxel size sparse backbones use on indoor scans, and cost
+  // ~13 M multiply-adds per grid with three stride-2 convolutions; 24^3 (6.7 cm) loses chair legs
+  // and table rims, 48^3 costs 3.4x more for detail the completed points do not have.
   int grid_resolution = 32;
   float grid_half_extent = 0.8f;
-  int base_channels = 16;   // Channels of the first convolution (doubled at each stride).
-  int feature_dim = 256;    // Backbone output per point set.
-  int sem_dim = 128;        // Size of SEM's symmetry vector.
-  bool use_sem = true;      // Off: heads see only the two backbone features (paper's ablation).
+  int base_channels = 16;  // Dense: first convolution's channels (doubled at each stride).
+  int feature_dim = 256;   // Backbone output per point set.
+  int sem_dim = 128;       // Size of SEM's symmetry vector.
+  bool use_sem = true;     // Off: heads see only the two backbone features (paper's ablation).
   int head_hidden = 256;
   int chamfer_points = 512;  // Points per set in the Chamfer term.
   void Check() const;        // Throws caoa::Error.
 };
 
 struct OcamLossOptions {
-  double chamfer_weight = 5.0;  // Paper: 5.
+  double chamfer_weight = 5.0;      // Paper: 5.
   double translation_weight = 2.0;  // lambda_t = 2.
   double rotation_weight = 3.0;     // lambda_r = 3.
   double scale_weight = 2.0;        // lambda_s = 2.
@@ -51,9 +66,9 @@ struct OcamLossOptions {
 
 // One training / evaluation object.
 struct OcamExample {
-  std::string key;  // Sample id (for reports).
-  Points object;    // Completed object points, scan frame (metres).
-  Points cad;       // CAD points, canonical CAD frame.
+  std::string key;      // Sample id (for reports).
+  Points object;        // Completed object points, scan frame (metres).
+  Points cad;           // CAD points, canonical CAD frame.
   Pose9 scan_from_cad;  // Ground truth (CompletionSample::scan_from_cad); positive scale.
   Symmetry symmetry = Symmetry::kNone;
   Eigen::Vector3d cad_center = Eigen::Vector3d::Zero();  // CAD box centre (benchmark metric).
@@ -75,8 +90,8 @@ struct OcamLossTerms {
 };
 
 struct OcamInput {
-  const Points* object = nullptr;  // Scan frame.
-  const Points* cad = nullptr;     // CAD frame.
+  const Points* object = nullptr;                     // Scan frame.
+  const Points* cad = nullptr;                        // CAD frame.
   const std::vector<float>* sem_embedding = nullptr;  // Null without SEM.
 };
 
@@ -96,6 +111,10 @@ class AlignmentNet {
   std::vector<Pose9> PredictBatch(const std::vector<OcamInput>& inputs) const;
 
   const OcamOptions& options() const;
+  int64_t NumParameters() const;
+  // Multiply-adds per object of the last Predict / PredictBatch (backbone on both point sets and
+  // the heads; sparse: the kernel maps' pairs, i.e. the useful work), 0 before the first.
+  int64_t LastMultiplyAddsPerObject() const;
 
   struct Impl;
   Impl& impl() const { return *impl_; }

@@ -8,6 +8,7 @@
 #include "caoa/align/torch_ops.h"
 #include "caoa/nn/checkpoint.h"
 #include "caoa/nn/point_ops.h"
+#include "caoa/nn/sparse/minkowski_fcnn.h"
 #include "caoa/nn/train_loop.h"
 #include "caoa/util/check.h"
 #include "caoa/util/random.h"
@@ -26,6 +27,12 @@ NetworkOptionValues OcamOptionValues(const OcamOptions& o) {
                  {"use_sem", o.use_sem ? 1 : 0},         {"head_hidden", o.head_hidden},
                  {"chamfer_points", o.chamfer_points}};
   values.doubles = {{"grid_half_extent", static_cast<double>(o.grid_half_extent)}};
+  // Written for the sparse backbone only: a dense file keeps the names it always had, so dense
+  // checkpoints of before resume and compare unchanged.
+  if (o.backbone != "dense") {
+    values.strings = {{"backbone", o.backbone}, {"backbone_config", o.backbone_config}};
+    values.doubles["voxel_size"] = static_cast<double>(o.voxel_size);
+  }
   return values;
 }
 
@@ -39,6 +46,16 @@ OcamOptions OcamOptionsFromValues(const NetworkOptionValues& v, const std::strin
   o.use_sem = v.Int("use_sem", path) != 0;
   o.head_hidden = static_cast<int>(v.Int("head_hidden", path));
   o.chamfer_points = static_cast<int>(v.Int("chamfer_points", path));
+  // Files without a backbone name (all written before the sparse backbone) are dense.
+  if (v.strings.count("backbone") != 0) {
+    o.backbone = v.String("backbone", path);
+    o.backbone_config = v.String("backbone_config", path);
+    o.voxel_size = static_cast<float>(v.Double("voxel_size", path));
+  }
+  CAOA_CHECK_INPUT(o.backbone == "dense" || o.backbone == "sparse", path,
+                   "unknown OCAM backbone '" << o.backbone << "'");
+  CAOA_CHECK_INPUT(o.backbone_config == "compact" || o.backbone_config == "paper", path,
+                   "unknown OCAM backbone configuration '" << o.backbone_config << "'");
   o.Check();
   return o;
 }
@@ -100,19 +117,51 @@ LossTensors PoseLoss(const PoseTensors& predicted, const PoseTensors& truth,
   return l;
 }
 
+sparse::MinkowskiFcnnOptions FcnnOptionsOf(const OcamOptions& o) {
+  sparse::MinkowskiFcnnOptions f = o.backbone_config == "paper"
+                                       ? sparse::MinkowskiFcnnOptions::Paper()
+                                       : sparse::MinkowskiFcnnOptions::Compact();
+  f.out_channels = o.feature_dim;
+  f.voxel_size = o.voxel_size;
+  return f;
+}
+
+int64_t LinearMultiplyAdds(const torch::nn::Sequential& mlp) {
+  int64_t count = 0;
+  for (const auto& module : mlp->modules(false)) {
+    if (const auto* linear = module->as<torch::nn::Linear>()) count += linear->weight.numel();
+  }
+  return count;
+}
+
 }  // namespace
+
+// The backbone's input: dense grids or the points of every set with their set index.
+struct OcamBackboneInput {
+  torch::Tensor grids;   // Dense: [2B, 1, R, R, R] (objects then CADs).
+  torch::Tensor points;  // Sparse: [P, 3] float32, normalised frame.
+  torch::Tensor items;   // Sparse: [P] int64 in [0, 2B) (objects then CADs).
+  int64_t sets = 0;      // 2B.
+};
 
 struct OcamNetImpl : torch::nn::Module {
   explicit OcamNetImpl(const OcamOptions& options) : options(options) {
-    const int c = options.base_channels;
-    backbone = register_module(
-        "backbone",
-        torch::nn::Sequential(Conv(1, c), torch::nn::ReLU(), Conv(c, 2 * c), torch::nn::ReLU(),
-                              Conv(2 * c, 4 * c), torch::nn::ReLU(), torch::nn::Flatten()));
-    const int cells = (options.grid_resolution + 7) / 8;  // Three stride-2 halvings (ceil).
-    // The flattened grid keeps where features are, which a global pool would discard.
-    backbone_fc = register_module(
-        "backbone_fc", torch::nn::Linear(4 * c * cells * cells * cells, options.feature_dim));
+    if (options.backbone == "sparse") {
+      // Registered as "sparse_backbone": its parameter names cannot be mistaken for the dense
+      // backbone's when a file of the other kind is loaded.
+      sparse_backbone =
+          register_module("sparse_backbone", sparse::MinkowskiFcnn(FcnnOptionsOf(options)));
+    } else {
+      const int c = options.base_channels;
+      backbone = register_module(
+          "backbone",
+          torch::nn::Sequential(Conv(1, c), torch::nn::ReLU(), Conv(c, 2 * c), torch::nn::ReLU(),
+                                Conv(2 * c, 4 * c), torch::nn::ReLU(), torch::nn::Flatten()));
+      const int cells = (options.grid_resolution + 7) / 8;  // Three stride-2 halvings (ceil).
+      // The flattened grid keeps where features are, which a global pool would discard.
+      backbone_fc = register_module(
+          "backbone_fc", torch::nn::Linear(4 * c * cells * cells * cells, options.feature_dim));
+    }
     const int joint = 2 * options.feature_dim + (options.use_sem ? options.sem_dim : 0);
     translation_head = register_module("translation_head", Head(joint, options.head_hidden, 3));
     rotation_head = register_module("rotation_head", Head(joint, options.head_hidden, 9));
@@ -130,10 +179,57 @@ struct OcamNetImpl : torch::nn::Module {
     }
   }
 
-  // grids [2B, 1, R, R, R] (objects then CADs), sem [B, S] or undefined -> normalised pose.
-  PoseTensors forward(const torch::Tensor& grids, const torch::Tensor& sem) {
-    const int64_t b = grids.size(0) / 2;
-    const torch::Tensor features = torch::relu(backbone_fc->forward(backbone->forward(grids)));
+  // [2B, feature_dim] (objects then CADs). Checks the input's shapes and dtypes.
+  torch::Tensor Encode(const OcamBackboneInput& input) {
+    CAOA_CHECK(input.sets >= 2 && input.sets % 2 == 0) << "OCAM: " << input.sets << " point sets";
+    if (sparse_backbone) {
+      CAOA_CHECK(input.points.defined() && input.points.dim() == 2 && input.points.size(1) == 3 &&
+                 input.points.scalar_type() == torch::kFloat32 && input.points.device().is_cpu())
+          << "OCAM sparse backbone: points must be [P, 3] float32 on the CPU";
+      CAOA_CHECK(input.items.defined() && input.items.dim() == 1 &&
+                 input.items.size(0) == input.points.size(0) &&
+                 input.items.scalar_type() == torch::kInt64)
+          << "OCAM sparse backbone: set indices must be [P] int64";
+      const torch::Tensor features = sparse_backbone->forward(input.points, input.items);
+      CAOA_CHECK(features.size(0) == input.sets)
+          << "OCAM sparse backbone: a point set without points";
+      last_backbone_multiply_adds = sparse_backbone->last_multiply_adds();
+      return torch::relu(features);
+    }
+    const int64_t r = options.grid_resolution;
+    CAOA_CHECK(input.grids.defined() && input.grids.dim() == 5 &&
+               input.grids.size(0) == input.sets && input.grids.size(1) == 1 &&
+               input.grids.size(2) == r && input.grids.size(3) == r && input.grids.size(4) == r &&
+               input.grids.scalar_type() == torch::kFloat32)
+        << "OCAM dense backbone: grids must be [2B, 1, " << r << ", " << r << ", " << r
+        << "] float32";
+    last_backbone_multiply_adds = input.sets * DenseMultiplyAdds();
+    return torch::relu(backbone_fc->forward(backbone->forward(input.grids)));
+  }
+
+  // Per grid: the three convolutions (27 taps per output cell) and the linear layer.
+  int64_t DenseMultiplyAdds() const {
+    int64_t count = 0;
+    int64_t cells = options.grid_resolution;
+    int64_t in = 1, out = options.base_channels;
+    for (int layer = 0; layer < 3; ++layer) {
+      cells = (cells + 1) / 2;
+      count += cells * cells * cells * 27 * in * out;
+      in = out;
+      out *= 2;
+    }
+    return count + backbone_fc->weight.numel();
+  }
+
+  int64_t HeadMultiplyAdds() const {
+    return LinearMultiplyAdds(translation_head) + LinearMultiplyAdds(rotation_head) +
+           LinearMultiplyAdds(scale_head);
+  }
+
+  // Backbone input, sem [B, S] or undefined -> normalised pose.
+  PoseTensors forward(const OcamBackboneInput& input, const torch::Tensor& sem) {
+    const int64_t b = input.sets / 2;
+    const torch::Tensor features = Encode(input);
     std::vector<torch::Tensor> parts = {features.slice(0, 0, b), features.slice(0, b, 2 * b)};
     if (options.use_sem) parts.push_back(sem);
     const torch::Tensor joint = torch::cat(parts, 1);
@@ -149,12 +245,14 @@ struct OcamNetImpl : torch::nn::Module {
   torch::nn::Sequential backbone{nullptr}, translation_head{nullptr}, rotation_head{nullptr},
       scale_head{nullptr};
   torch::nn::Linear backbone_fc{nullptr};
+  sparse::MinkowskiFcnn sparse_backbone{nullptr};
+  int64_t last_backbone_multiply_adds = 0;  // Of the last Encode, all sets.
 };
 TORCH_MODULE(OcamNet);
 
 // A batch in the normalised frame.
 struct OcamBatch {
-  torch::Tensor grids;   // [2B, 1, R, R, R]
+  OcamBackboneInput backbone;
   torch::Tensor sem;     // [B, S] (undefined without SEM)
   torch::Tensor cad;     // [B, C, 3] CAD-frame Chamfer points
   torch::Tensor object;  // [B, C, 3] normalised object Chamfer points
@@ -164,6 +262,7 @@ struct OcamBatch {
 struct AlignmentNet::Impl {
   explicit Impl(const OcamOptions& options) : net(options) {}
   OcamNet net;
+  int64_t last_batch_size = 0;  // Objects of the last PredictBatch.
 
   // `objects[i]` in the scan frame; Chamfer sets are only filled when `with_chamfer_sets`.
   OcamBatch Prepare(const std::vector<const Points*>& objects,
@@ -173,21 +272,47 @@ struct AlignmentNet::Impl {
     const OcamOptions& o = net->options;
     const int64_t b = static_cast<int64_t>(objects.size());
     const int64_t r = o.grid_resolution;
+    const bool dense = o.backbone == "dense";
     OcamBatch batch;
-    batch.grids = torch::empty({2 * b, 1, r, r, r});
+    batch.backbone.sets = 2 * b;
+    if (dense) batch.backbone.grids = torch::empty({2 * b, 1, r, r, r});
     const VoxelGridOptions grid{o.grid_resolution, o.grid_half_extent};
     std::vector<Points> object_sets, cad_sets;
+    std::vector<Points> normalised_objects;  // Sparse: the object sets for the backbone.
     for (int64_t i = 0; i < b; ++i) {
       CAOA_CHECK(objects[i] != nullptr && cads[i] != nullptr) << "OCAM input missing";
       CAOA_CHECK(!objects[i]->empty() && !cads[i]->empty()) << "OCAM input with no points";
       const ObjectFrame frame = ObjectFrame::FromPoints(*objects[i]);
-      const Points normalised = frame.ToFrame(*objects[i]);
-      VoxelizeOccupancy(normalised, grid, batch.grids[i].data_ptr<float>());
-      VoxelizeOccupancy(*cads[i], grid, batch.grids[b + i].data_ptr<float>());
+      Points normalised = frame.ToFrame(*objects[i]);
+      if (dense) {
+        VoxelizeOccupancy(normalised, grid, batch.backbone.grids[i].data_ptr<float>());
+        VoxelizeOccupancy(*cads[i], grid, batch.backbone.grids[b + i].data_ptr<float>());
+      }
       batch.frames.push_back(frame);
       if (with_chamfer_sets) {
         object_sets.push_back(ResamplePoints(normalised, o.chamfer_points, MixBits(seed + 2 * i)));
         cad_sets.push_back(ResamplePoints(*cads[i], o.chamfer_points, MixBits(seed + 2 * i + 1)));
+      }
+      if (!dense) normalised_objects.push_back(std::move(normalised));
+    }
+    if (!dense) {
+      // Objects then CADs, each set's points with its set index.
+      std::vector<const Points*> sets;
+      for (const Points& p : normalised_objects) sets.push_back(&p);
+      for (int64_t i = 0; i < b; ++i) sets.push_back(cads[i]);
+      int64_t total = 0;
+      for (const Points* p : sets) total += static_cast<int64_t>(p->size());
+      batch.backbone.points = torch::empty({total, 3});
+      batch.backbone.items = torch::empty({total}, torch::kInt64);
+      float* xyz = batch.backbone.points.data_ptr<float>();
+      int64_t* item = batch.backbone.items.data_ptr<int64_t>();
+      for (size_t s = 0; s < sets.size(); ++s) {
+        for (const Vector3f& p : *sets[s]) {
+          *xyz++ = p.x();
+          *xyz++ = p.y();
+          *xyz++ = p.z();
+          *item++ = static_cast<int64_t>(s);
+        }
       }
     }
     if (o.use_sem) {
@@ -207,6 +332,11 @@ struct AlignmentNet::Impl {
 };
 
 void OcamOptions::Check() const {
+  CAOA_CHECK(backbone == "dense" || backbone == "sparse")
+      << "OCAM backbone '" << backbone << "': expected dense or sparse";
+  CAOA_CHECK(backbone_config == "compact" || backbone_config == "paper")
+      << "OCAM backbone configuration '" << backbone_config << "': expected compact or paper";
+  CAOA_CHECK(voxel_size > 0.0f && std::isfinite(voxel_size)) << "OCAM voxel size " << voxel_size;
   VoxelGridOptions{grid_resolution, grid_half_extent}.Check();
   CAOA_CHECK(base_channels >= 1 && feature_dim >= 1 && head_hidden >= 1) << "OCAM widths";
   CAOA_CHECK(!use_sem || sem_dim >= 1) << "OCAM sem_dim " << sem_dim;
@@ -266,6 +396,18 @@ void AlignmentNet::Save(const std::string& path) const {
 
 const OcamOptions& AlignmentNet::options() const { return impl_->net->options; }
 
+int64_t AlignmentNet::NumParameters() const {
+  int64_t count = 0;
+  for (const torch::Tensor& p : impl_->net->parameters()) count += p.numel();
+  return count;
+}
+
+int64_t AlignmentNet::LastMultiplyAddsPerObject() const {
+  const OcamNetImpl& net = *impl_->net;
+  if (impl_->last_batch_size == 0) return 0;
+  return net.last_backbone_multiply_adds / impl_->last_batch_size + net.HeadMultiplyAdds();
+}
+
 std::vector<Pose9> AlignmentNet::PredictBatch(const std::vector<OcamInput>& inputs) const {
   if (inputs.empty()) return {};
   torch::NoGradGuard no_grad;
@@ -278,7 +420,8 @@ std::vector<Pose9> AlignmentNet::PredictBatch(const std::vector<OcamInput>& inpu
     sems.push_back(input.sem_embedding);
   }
   const OcamBatch batch = impl_->Prepare(objects, cads, sems, false, 0);
-  const PoseTensors pose = impl_->net->forward(batch.grids, batch.sem);
+  const PoseTensors pose = impl_->net->forward(batch.backbone, batch.sem);
+  impl_->last_batch_size = static_cast<int64_t>(inputs.size());
   const auto t = pose.translation.accessor<float, 2>();
   const auto s = pose.scale.accessor<float, 2>();
   const auto r = pose.rotation.accessor<float, 3>();
@@ -375,7 +518,7 @@ LossTensors BatchLoss(AlignmentNet::Impl& impl, const std::vector<const OcamExam
   for (size_t i = 0; i < examples.size(); ++i) {
     targets.push_back(batch.frames[i].PoseToFrame(examples[i]->scan_from_cad));
   }
-  const PoseTensors predicted = impl.net->forward(batch.grids, batch.sem);
+  const PoseTensors predicted = impl.net->forward(batch.backbone, batch.sem);
   return PoseLoss(predicted, PoseTensorsOf(targets), batch.cad, batch.object, loss);
 }
 

@@ -49,6 +49,8 @@ void AddDataOptions(CLI::App* app, AlignDataOptions* data, bool needs_dataset) {
     app->add_flag("--use-partial", data->use_partial, "partial object points, not completions");
     app->add_option("--capcm", data->capcm_weights,
                     "CAPCM weights: train on its completions of the partial points");
+    app->add_option("--completion-cache", data->completion_cache,
+                    "file caching the CAPCM completions (tagged by the weights and dataset)");
     app->add_option("--max-samples", data->max_samples,
                     "use at most this many samples per split (0 = all)");
   }
@@ -92,7 +94,16 @@ int RunTrainOcam(int argc, char** argv) {
   AddLoopOptions(&app, &options.train.loop);
   app.add_option("--sem", options.data.sem_checkpoint, "SEM checkpoint (omit: OCAM without SEM)");
   app.add_flag("--no-chamfer", no_chamfer, "drop the Chamfer term from the loss");
-  app.add_option("--grid", options.train.model.grid_resolution, "occupancy grid resolution");
+  app.add_option("--grid", options.train.model.grid_resolution,
+                 "occupancy grid resolution (dense backbone)");
+  app.add_option("--backbone", options.train.model.backbone,
+                 "Siamese backbone: dense (occupancy-grid stand-in) or sparse (MinkowskiFCNN)")
+      ->check(CLI::IsMember({"dense", "sparse"}));
+  app.add_option("--backbone-config", options.train.model.backbone_config,
+                 "MinkowskiFCNN widths of the sparse backbone: compact or paper")
+      ->check(CLI::IsMember({"compact", "paper"}));
+  app.add_option("--voxel-size", options.train.model.voxel_size,
+                 "voxel edge of the sparse backbone in the normalised object frame");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.train.loss.use_chamfer = !no_chamfer;
   const OcamTrainJobResult result = RunOcamTrainJob(options);

@@ -14,6 +14,7 @@
 #include "caoa/geometry/pose.h"
 #include "caoa/io/cad_library.h"
 #include "caoa/io/json.h"
+#include "caoa/nn/checkpoint.h"
 #include "caoa/pipeline/learning_curves.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -49,20 +50,61 @@ std::vector<CadModel> LoadLibrary(const AlignDataOptions& options, std::string* 
 
 // Puts CAPCM's completion of each sample's partial object (and context) into `target`, so that
 // the networks downstream of CAPCM train on the points they see at inference time.
-void ReplaceTargetsByCompletions(const CapcmModel& capcm, std::vector<CompletionSample>* samples) {
+void ReplaceTargetsByCompletions(const CapcmModel& capcm,
+                                 const std::vector<CompletionSample*>& samples) {
   constexpr size_t kBatch = 16;
-  Progress progress("CAPCM completions", samples->size());
-  for (size_t begin = 0; begin < samples->size(); begin += kBatch) {
-    const size_t end = std::min(samples->size(), begin + kBatch);
+  Progress progress("CAPCM completions", samples.size());
+  for (size_t begin = 0; begin < samples.size(); begin += kBatch) {
+    const size_t end = std::min(samples.size(), begin + kBatch);
     std::vector<CompletionInput> inputs;
-    for (size_t i = begin; i < end; ++i) {
-      inputs.push_back({(*samples)[i].object, (*samples)[i].context});
-    }
+    for (size_t i = begin; i < end; ++i)
+      inputs.push_back({samples[i]->object, samples[i]->context});
     std::vector<Points> completed = capcm.CompleteBatch(inputs);
-    for (size_t i = begin; i < end; ++i) (*samples)[i].target = std::move(completed[i - begin]);
+    for (size_t i = begin; i < end; ++i) samples[i]->target = std::move(completed[i - begin]);
     progress.Advance(end - begin);
   }
   progress.Finish();
+}
+
+// The CAPCM completions of every sample of `splits`, read from options.completion_cache where it
+// holds them (written by the same CAPCM weights for the same dataset), computed otherwise; the
+// cache is rewritten (atomically) when something was computed.
+void CompleteSamples(const AlignDataOptions& options,
+                     const std::vector<std::vector<CompletionSample>*>& splits) {
+  const CapcmModel capcm = CapcmModel::Load(options.capcm_weights);
+  const int dimension = 3 * capcm.options().output_points();
+  const std::string tag = StrCat("capcm ", DescribeWeightsFile(options.capcm_weights).fingerprint,
+                                 " dataset ", options.dataset_name);
+  EmbeddingCache cache = EmbeddingCache::LoadIfMatching(options.completion_cache, dimension, tag);
+  std::vector<CompletionSample*> missing;
+  size_t cached = 0;
+  for (std::vector<CompletionSample>* split : splits) {
+    for (CompletionSample& sample : *split) {
+      if (const std::vector<float>* flat = cache.Find(sample.sample_id)) {
+        sample.target.resize(flat->size() / 3);
+        for (size_t i = 0; i < sample.target.size(); ++i) {
+          sample.target[i] = Vector3f((*flat)[3 * i], (*flat)[3 * i + 1], (*flat)[3 * i + 2]);
+        }
+        ++cached;
+      } else {
+        missing.push_back(&sample);
+      }
+    }
+  }
+  if (!options.completion_cache.empty()) {
+    LOG(INFO) << cached << " CAPCM completions read from " << options.completion_cache << ", "
+              << missing.size() << " to compute";
+  }
+  ReplaceTargetsByCompletions(capcm, missing);
+  if (options.completion_cache.empty() || missing.empty()) return;
+  for (const CompletionSample* sample : missing) {
+    if (static_cast<int>(sample->target.size()) * 3 != dimension) continue;  // Not cacheable.
+    std::vector<float> flat;
+    flat.reserve(dimension);
+    for (const Vector3f& p : sample->target) flat.insert(flat.end(), {p.x(), p.y(), p.z()});
+    cache.Put(sample->sample_id, flat);
+  }
+  cache.Save(options.completion_cache);
 }
 
 // Dataset samples by split, with their models in the library (the file comment of the header
@@ -119,10 +161,7 @@ AlignData LoadAlignData(const AlignDataOptions& options, const std::vector<CadMo
   LOG(INFO) << (with_train ? std::to_string(data.train.size()) : "(not read)") << " train, "
             << data.val.size() << " val and " << data.test.size() << " test samples";
   if (!options.capcm_weights.empty()) {
-    const CapcmModel capcm = CapcmModel::Load(options.capcm_weights);
-    ReplaceTargetsByCompletions(capcm, &data.train);
-    ReplaceTargetsByCompletions(capcm, &data.val);
-    ReplaceTargetsByCompletions(capcm, &data.test);
+    CompleteSamples(options, {&data.train, &data.val, &data.test});
   }
   return data;
 }
@@ -190,6 +229,8 @@ void AlignDataOptions::Check() const {
                    "CAPCM weights not found");
   CAOA_CHECK_INPUT(capcm_weights.empty() || !use_partial, "--capcm",
                    "cannot be combined with --use-partial");
+  CAOA_CHECK_INPUT(completion_cache.empty() || !capcm_weights.empty(), "--completion-cache",
+                   "needs --capcm");
   labels.Check();
 }
 
@@ -385,7 +426,8 @@ PoseErrorSummary RunPoseEvalJob(const PoseEvalJobOptions& options) {
   const AlignmentNet net = AlignmentNet::Load(options.checkpoint);
   std::string labels;
   const std::vector<CadModel> library = LoadLibrary(data, &labels);
-  const AlignData split = LoadAlignData(data, library);
+  // The test split alone is read (and completed): nothing else is evaluated.
+  const AlignData split = LoadAlignData(data, library, /*with_train=*/false);
   CAOA_CHECK_INPUT(!split.test.empty(), data.dataset_dir,
                    "dataset '" << data.dataset_name << "': no test samples whose CAD model is in "
                                << data.library << ": not evaluated");

@@ -22,7 +22,7 @@
 namespace caoa {
 
 struct AlignDataOptions {
-  std::string library;      // CAD library root (ListCadLibrary).
+  std::string library;  // CAD library root (ListCadLibrary).
   // Scan2CAD annotations and ScanNet scene lists that label the library's models and set their
   // splits (io/cad_labels.h); labels.annotations "" = the library as listed.
   CadLabelOptions labels;
@@ -34,6 +34,11 @@ struct AlignDataOptions {
   // context when the model uses context), i.e. exactly what `caoa align` feeds OCAM and retrieval.
   // "" = the ground-truth completion (or the partial points with use_partial).
   std::string capcm_weights;
+  // With capcm_weights: a file caching the completions by sample id (align/embedding_cache.h
+  // layout, tagged with the CAPCM weights' fingerprint and the dataset name), read where it
+  // matches and rewritten when a completion had to be computed, so that runs on the same data
+  // complete each sample once. "" = no cache.
+  std::string completion_cache;
   int cad_points = 2048;  // CAD surface samples per model.
   int max_samples = 0;    // 0 = all.
   void Check() const;     // Throws InputError.
