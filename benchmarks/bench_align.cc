@@ -1,9 +1,10 @@
 // Speed of the alignment networks on the CPU: OCAM per object (target <= 3.5 ms) and retrieval
 // of the nearest CAD among 1,000 cached library embeddings (target <= 2 ms per object).
-//   ./build/benchmarks/caoa_bench_align
+//   ./build/benchmarks/caoa_bench_align   (CAOA_THREADS=1: one LibTorch thread)
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "caoa/align/ocam.h"
 #include "caoa/align/point_prep.h"
@@ -23,7 +24,9 @@ struct Inputs {
 
 const Inputs& BenchInputs() {
   static const Inputs inputs = [] {
-    ConfigureTorchThreads(0);
+    // CAOA_THREADS=1 for the one-thread figures of docs/networks.md (default: all cores).
+    const char* threads = std::getenv("CAOA_THREADS");
+    ConfigureTorchThreads(threads ? std::atoi(threads) : 0);
     const CadModel model = GenerateCadModel("chair", 7);
     Inputs in;
     in.cad = SampleMeshPoints(model.mesh, 2048, 1);

@@ -2,11 +2,13 @@
 // determinism, the pose loss of a known pose, checkpoints with the backbone options, the dense
 // files of before, and a tiny training run.
 #include <gtest/gtest.h>
+#include <torch/torch.h>
 
 #include <cmath>
 
 #include "caoa/align/ocam.h"
 #include "caoa/align/point_prep.h"
+#include "caoa/nn/runtime.h"
 #include "caoa/sim/cad_generator.h"
 #include "caoa/testing/testing.h"
 #include "caoa/util/check.h"
@@ -16,9 +18,18 @@
 namespace caoa {
 namespace {
 
+// One LibTorch thread: the sparse engine's many small operators spend most of their time
+// waiting for OpenMP threads on a loaded 2-core machine (the training test took 35 s with two
+// threads at load 9, a few seconds with one). The count of before is restored.
 class SparseOcamTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { Progress::SetEnabled(false); }
+  void SetUp() override {
+    threads_before_ = torch::get_num_threads();
+    ConfigureTorchThreads(1);
+  }
+  void TearDown() override { ConfigureTorchThreads(threads_before_); }
+  int threads_before_ = 1;
 };
 
 OcamOptions SparseOptions(bool use_sem) {
@@ -112,6 +123,7 @@ OcamTrainOptions TinyTraining(const std::string& out, int epochs) {
   options.loop.learning_rate = 1e-3;
   options.loop.min_learning_rate = 1e-3;
   options.loop.output_dir = out;
+  options.loop.num_threads = 1;  // The loop sets the thread count (the fixture restores it).
   options.augment_rotation = false;
   return options;
 }
