@@ -8,7 +8,9 @@
 #include <set>
 
 #include "caoa/align/embedding_cache.h"
+#include "caoa/align/ocam.h"
 #include "caoa/align/point_prep.h"
+#include "caoa/align/sem.h"
 #include "caoa/dataset/s2c_builder.h"
 #include "caoa/eval/scan2cad_benchmark.h"
 #include "caoa/io/instance_masks.h"
@@ -28,8 +30,8 @@
 #include "caoa/render/image.h"
 #include "caoa/sim/cad_generator.h"
 #include "caoa/testing/testing.h"
-#include "caoa/testing/tiny_world.h"
 #include "caoa/testing/tiny_models.h"
+#include "caoa/testing/tiny_world.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/progress.h"
@@ -300,7 +302,8 @@ TEST_F(PipelineTest, EmbeddingCachesFollowTheMeshContentNotTheModelId) {
   fresh.aligner.cache_dir = "";
   ASSERT_TRUE(RunAlignJob(fresh).failures.empty());
   const std::string csv = "predictions/" + Basename(job.scans[0]) + ".csv";
-  EXPECT_EQ(ReadFileToString(out.File("cached/" + csv)), ReadFileToString(out.File("fresh/" + csv)));
+  EXPECT_EQ(ReadFileToString(out.File("cached/" + csv)),
+            ReadFileToString(out.File("fresh/" + csv)));
   // The cache now holds the embeddings of the new contents under the same ids.
   const EmbeddingCache cache = EmbeddingCache::Load(out.File("cache/retrieval_embeddings.bin"));
   const std::string key = pool.KeysOfSynsets({"*"}).front();
@@ -391,9 +394,9 @@ TEST_F(PipelineTest, SegmentJobGoesOnPastABadScanAndResumes) {
   int listed = 0;
   for (const std::string& scan : scans) {
     const ScanNetScene scene = ReadScanInput(scan);
-    listed += static_cast<int>(
-        ReadInstancePredictions(dir.File("out/" + scene.scene_id + ".txt"), scene.mesh.NumVertices())
-            .size());
+    listed += static_cast<int>(ReadInstancePredictions(dir.File("out/" + scene.scene_id + ".txt"),
+                                                       scene.mesh.NumVertices())
+                                   .size());
   }
   EXPECT_EQ(listed, first.instances);
   EXPECT_GT(listed, 0);
@@ -674,6 +677,29 @@ TEST_F(PipelineTest, AblationsAndShardsUseTheirOwnWeightsAndScans) {
   EXPECT_EQ(AlignerOptions().FilesIn("m").ocam, "m/ocam.pt");
 }
 
+// The aligner takes OCAM's backbone from the weights file: a models folder whose ocam.pt holds a
+// sparse (MinkowskiFCNN) OCAM aligns the scans as the dense one does. (Its weights are freshly
+// initialised, not trained: the test is of the loading and batching path, not of the poses.)
+TEST_F(PipelineTest, AnOcamWithTheSparseBackboneIsPickedFromItsWeightsFile) {
+  ScopedTempDir out;
+  const std::string models = out.File("models");
+  std::filesystem::copy(dir_->File("models"), models);
+  OcamOptions sparse;
+  sparse.backbone = "sparse";
+  sparse.feature_dim = 32;
+  sparse.head_hidden = 32;
+  sparse.sem_dim = SymmetryEncoder::Load(JoinPaths(models, "sem.pt")).options().embedding_dim;
+  AlignmentNet(sparse, 5).Save(JoinPaths(models, "ocam.pt"));
+  AlignJobOptions job = Job(out.File("run"));
+  job.models_dir = models;
+  job.outputs.write_render = false;
+  const AlignJobReport report = RunAlignJob(job);
+  EXPECT_EQ(report.scans, 2);
+  EXPECT_TRUE(report.failures.empty());
+  EXPECT_GT(report.objects_aligned, 0);
+  EXPECT_EQ(AlignmentNet::Load(JoinPaths(models, "ocam.pt")).options().backbone, "sparse");
+}
+
 TEST_F(PipelineTest, BadScansAndMasksAreReportedWhileTheOthersAreAligned) {
   ScopedTempDir out, predictions, library;
   const std::vector<std::string> scans = ListScanFolders(dir_->File("world/scans"));
@@ -937,11 +963,13 @@ TEST(ObjectSizeTest, ImplausibleSizesForTheCategoryAreNamed) {
   EXPECT_EQ(ImplausibleSizeReason("04379243", unit_box, Eigen::Vector3d::Constant(1.6)), "");
   EXPECT_EQ(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d::Constant(1.1)), "");
   EXPECT_EQ(ImplausibleSizeReason("02747177", unit_box, Eigen::Vector3d::Constant(0.6)), "");
-  const std::string table = ImplausibleSizeReason("04379243", unit_box, Eigen::Vector3d::Constant(8.7));
+  const std::string table =
+      ImplausibleSizeReason("04379243", unit_box, Eigen::Vector3d::Constant(8.7));
   EXPECT_NE(table.find("implausible size for a table"), std::string::npos) << table;
   EXPECT_NE(table.find("8.70 m, outside [0.32, 5.73] m"), std::string::npos) << table;
   EXPECT_NE(ImplausibleSizeReason("02747177", unit_box, Eigen::Vector3d::Constant(5.7)), "");
-  EXPECT_NE(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d(1.0, 5.0, 1.0)), "");  // 2.3 m tall.
+  EXPECT_NE(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d(1.0, 5.0, 1.0)),
+            "");  // 2.3 m tall.
   EXPECT_NE(ImplausibleSizeReason("03001627", unit_box, Eigen::Vector3d::Constant(0.2)), "");
   // Unknown synsets are "other"; the scale's sign (a mirrored pose) does not matter.
   EXPECT_EQ(ImplausibleSizeReason("03636649", unit_box, Eigen::Vector3d(-1.0, 1.0, 1.0)), "");
