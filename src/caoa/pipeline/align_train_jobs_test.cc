@@ -10,6 +10,7 @@
 
 #include "caoa/align/embedding_cache.h"
 #include "caoa/align/export_weights.h"
+#include "caoa/capcm/model.h"
 #include "caoa/dataset/s2c_builder.h"
 #include "caoa/dataset/storage.h"
 #include "caoa/io/cad_library.h"
@@ -289,6 +290,32 @@ TEST(RetrievalOnRealMeshes, HeldOutModelsFollowTheLibrarySplits) {
       EXPECT_DOUBLE_EQ(row.metrics.top1_exact, 1.0) << row.category;
     }
   }
+}
+
+// --completion-cache: the first evaluation completes the test split and writes the cache, the
+// second reads it and scores the same; the cache without --capcm is refused.
+TEST_F(AlignTrainJobsTest, PoseEvalReadsTheCapcmCompletionsFromItsCache) {
+  CapcmModel::Create(CapcmNetworkOptions::Tiny(), 4).Save(dir_->File("capcm_tiny.pt"));
+  OcamOptions model = TinyOcam();
+  model.use_sem = false;
+  AlignmentNet(model, 2).Save(dir_->File("cache_ocam.pt"));
+  PoseEvalJobOptions eval;
+  eval.data = Data();
+  eval.data.use_partial = false;
+  eval.data.capcm_weights = dir_->File("capcm_tiny.pt");
+  eval.data.completion_cache = dir_->File("completions.bin");
+  eval.checkpoint = dir_->File("cache_ocam.pt");
+  const PoseErrorSummary first = RunPoseEvalJob(eval);
+  ASSERT_GT(first.count, 0);
+  const EmbeddingCache cache = EmbeddingCache::Load(eval.data.completion_cache);
+  EXPECT_EQ(static_cast<int>(cache.size()), first.count);  // The test split alone.
+  EXPECT_EQ(cache.dimension(), 3 * CapcmNetworkOptions::Tiny().output_points());
+  const PoseErrorSummary second = RunPoseEvalJob(eval);
+  ASSERT_EQ(second.count, first.count);
+  EXPECT_EQ(second.translation_m.median, first.translation_m.median);
+  EXPECT_EQ(second.rotation_deg.median, first.rotation_deg.median);
+  eval.data.capcm_weights.clear();
+  EXPECT_THROW(RunPoseEvalJob(eval), InputError);
 }
 
 TEST_F(AlignTrainJobsTest, BadDataOptionsAreRefusedBeforeAnyOutput) {
