@@ -171,7 +171,7 @@ TEST_F(SparseOcamTest, CheckpointKeepsTheBackboneOptionsAndReloads) {
 }
 
 TEST_F(SparseOcamTest, DenseWeightsOfBeforeStillLoadAsDense) {
-  const std::string shipped = std::string(CAOA_SOURCE_DIR) + "/models/caoa/ocam.pt";
+  const std::string shipped = std::string(CAOA_SOURCE_DIR) + "/models/caoa/ocam_no_sem.pt";
   if (!FileExists(shipped)) GTEST_SKIP() << shipped << " absent";
   const AlignmentNet net = AlignmentNet::Load(shipped);
   EXPECT_EQ(net.options().backbone, "dense");
