@@ -209,6 +209,16 @@ TEST_F(DataCli, SplitsWithoutTestSamplesAreNotEvaluated) {
   ASSERT_EQ(ocam.exit_code, 0) << ocam.output;
   EXPECT_TRUE(Contains(ocam.output, "OCAM on the test split: no test samples: not evaluated"))
       << ocam.output;
+  // The sparse backbone trains through the same command; its options land in the checkpoint.
+  const RunResult sparse = RunCaoa("train ocam " + data + " --out " + dir_.File("ocam_sparse") +
+                                   " --epochs 1 --batch-size 4 --threads 1 --backbone sparse "
+                                   "--backbone-config compact");
+  ASSERT_EQ(sparse.exit_code, 0) << sparse.output;
+  const RunResult info = RunCaoa("weights-info " + dir_.File("ocam_sparse/ocam.ckpt"));
+  EXPECT_TRUE(Contains(info.output, "backbone=sparse backbone_config=compact")) << info.output;
+  EXPECT_NE(RunCaoa("train ocam " + data + " --out " + dir_.File("ocam_bad") + " --backbone nope")
+                .exit_code,
+            0);
   const RunResult pose = RunCaoa("eval-pose " + data + " --model " + dir_.File("ocam/ocam.ckpt"));
   EXPECT_EQ(pose.exit_code, 2) << pose.output;
   EXPECT_TRUE(Contains(pose.output, "no test samples")) << pose.output;
