@@ -111,6 +111,68 @@ BENCHMARK(BM_InferenceOneObject)
     ->Args({1, 1})
     ->Unit(benchmark::kMillisecond);
 
+// The architectures side by side, one object per call, batch 1 (CapcmModel::Complete):
+// 0 = the stand-in, 1 = ODGNet compact, 2 = ODGNet paper. Counters: parameters, multiply-adds of
+// one forward pass (CapcmNetImpl::MultiplyAdds) and the output points.
+CapcmNetworkOptions ArchitectureNetwork(int architecture) {
+  CapcmNetworkOptions options;
+  if (architecture > 0) {
+    options.architecture = CapcmArchitecture::kOdgnet;
+    options.odgnet = architecture == 1 ? OdgnetOptions::Compact() : OdgnetOptions::Paper();
+  }
+  return options;
+}
+
+void BM_ArchitectureOneObject(benchmark::State& state) {
+  SetUpTorch();
+  const CapcmModel model = CapcmModel::Create(ArchitectureNetwork(state.range(0)), 1);
+  const CompletionInput input = MakeInput(7);
+  std::vector<Vector3f> centers;
+  const torch::Tensor tensor = MakeInputTensor(model.options(), {input}, &centers);
+  CapcmNet net = model.impl().net;
+  net->eval();
+  const int64_t macs = net->MultiplyAdds(tensor);
+  for (auto _ : state) benchmark::DoNotOptimize(model.Complete(input.object, input.context));
+  state.counters["parameters"] = static_cast<double>(model.NumParameters());
+  state.counters["GMAC"] = static_cast<double>(macs) * 1e-9;
+  state.counters["output_points"] = model.options().output_points();
+  state.counters["peak_rss_MB"] = PeakRssMb();
+}
+BENCHMARK(BM_ArchitectureOneObject)
+    ->ArgNames({"architecture"})
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond);
+
+// One AdamW step of the training loss (CapcmLoss: every level + orthogonality) per architecture.
+void BM_ArchitectureTrainingStep(benchmark::State& state) {
+  SetUpTorch();
+  torch::manual_seed(1);
+  CapcmNet net(ArchitectureNetwork(state.range(0)));
+  torch::optim::AdamW optimizer(net->parameters(), torch::optim::AdamWOptions(5e-4));
+  const int64_t batch = state.range(1);
+  std::vector<Vector3f> centers;
+  std::vector<CompletionInput> inputs;
+  for (int i = 0; i < batch; ++i) inputs.push_back(MakeInput(200 + i));
+  const torch::Tensor tensor = MakeInputTensor(net->options(), inputs, &centers);
+  const torch::Tensor targets = torch::rand({batch, 2048, 3}) - 0.5;
+  for (auto _ : state) {
+    optimizer.zero_grad();
+    const torch::Tensor loss = CapcmLoss(net->forward(tensor), targets, 1.0);
+    loss.backward();
+    optimizer.step();
+  }
+  state.SetItemsProcessed(state.iterations() * batch);
+  state.counters["peak_rss_MB"] = PeakRssMb();
+}
+BENCHMARK(BM_ArchitectureTrainingStep)
+    ->ArgNames({"architecture", "batch"})
+    ->Args({0, 8})
+    ->Args({1, 8})
+    ->Args({2, 2})
+    ->Unit(benchmark::kMillisecond);
+
 void BM_InferenceBatched(benchmark::State& state) {
   SetUpTorch();
   const CapcmModel model = CapcmModel::Create(BenchNetwork(0), 1);

@@ -516,5 +516,151 @@ TEST_F(CapcmTest, TinyModelTrainsResumesAndIsReproducible) {
                InputError);
 }
 
+// ODGNet (`--architecture odgnet`).
+
+torch::Tensor FlaggedInputs(const CapcmNetworkOptions& options, int batch) {
+  torch::Tensor inputs = torch::rand({batch, options.input_points(), 4});
+  inputs.select(2, 3).fill_(1.0f);
+  if (options.context_points > 0) inputs.select(2, 3).slice(1, options.object_points).fill_(-1.0f);
+  return inputs;
+}
+
+TEST_F(CapcmTest, OdgnetOutputShapesForTinyCompactAndPaperConfigurations) {
+  for (const int context : {64, 0}) {
+    CapcmNetworkOptions options = CapcmNetworkOptions::TinyOdgnet();
+    options.context_points = context;
+    CapcmNet net(options);
+    const CapcmOutput output = net->forward(FlaggedInputs(options, 3));
+    EXPECT_EQ(output.coarse.sizes(), (std::vector<int64_t>{3, 32, 3}));
+    ASSERT_EQ(output.intermediate.size(), 1u);
+    EXPECT_EQ(output.intermediate[0].sizes(), (std::vector<int64_t>{3, 32, 3}));
+    EXPECT_EQ(output.fine.sizes(), (std::vector<int64_t>{3, 64, 3}));
+    EXPECT_EQ(options.output_points(), 64);
+    ASSERT_EQ(output.dictionaries.size(), 2u);
+    EXPECT_EQ(output.dictionaries[0].sizes(), (std::vector<int64_t>{16, 8}));
+    EXPECT_EQ(output.dictionaries[1].sizes(), (std::vector<int64_t>{16, 4}));
+    EXPECT_TRUE(torch::isfinite(output.fine).all().item<bool>());
+  }
+  // The two named configurations at their real widths, one object each, in evaluation mode.
+  torch::NoGradGuard no_grad;
+  for (const char* name : {"compact", "paper"}) {
+    CapcmNetworkOptions options;
+    options.architecture = CapcmArchitecture::kOdgnet;
+    options.odgnet = OdgnetOptionsNamed(name);
+    CapcmNet net(options);
+    net->eval();
+    const CapcmOutput output = net->forward(FlaggedInputs(options, 1));
+    const int64_t seeds = options.odgnet.num_seeds;
+    EXPECT_EQ(output.coarse.sizes(), (std::vector<int64_t>{1, seeds, 3})) << name;
+    EXPECT_EQ(output.fine.size(1), options.output_points()) << name;
+    EXPECT_EQ(output.intermediate.size() + 1, options.odgnet.up_factors.size()) << name;
+    EXPECT_TRUE(torch::isfinite(output.fine).all().item<bool>()) << name;
+  }
+  EXPECT_EQ(OdgnetOptions::Compact().output_points(), 2048);
+  EXPECT_EQ(OdgnetOptions::Paper().output_points(), 16384);
+  EXPECT_THROW(OdgnetOptionsNamed("huge"), InputError);
+  CapcmNetworkOptions bad = CapcmNetworkOptions::TinyOdgnet();
+  bad.odgnet.num_seeds = 40;  // Not a multiple of 16.
+  EXPECT_THROW(bad.Check(), InputError);
+  bad = CapcmNetworkOptions::TinyOdgnet();
+  bad.odgnet.up_factors = {};
+  EXPECT_THROW(bad.Check(), InputError);
+}
+
+TEST_F(CapcmTest, OrthogonalityLossIsZeroOnlyForOrthogonalAtoms) {
+  torch::manual_seed(3);
+  // Orthonormal columns (QR), then the same atoms scaled: the atoms are unit-normalised first.
+  const torch::Tensor q = std::get<0>(torch::linalg_qr(torch::randn({16, 8})));
+  EXPECT_LT(OrthogonalityLoss(q).item<double>(), 1e-10);
+  EXPECT_LT(OrthogonalityLoss(q * torch::arange(1, 9).to(torch::kFloat)).item<double>(), 1e-10);
+  const torch::Tensor random = torch::randn({16, 8});
+  EXPECT_GT(OrthogonalityLoss(random).item<double>(), 1e-3);
+  // Two equal atoms: their Gram entry is 1 instead of 0.
+  torch::Tensor twins = q.clone();
+  twins.select(1, 1).copy_(twins.select(1, 0));
+  EXPECT_NEAR(OrthogonalityLoss(twins).item<double>(), 2.0 / 64.0, 1e-6);
+  // The network's loss includes it with the given weight.
+  CapcmNet net(CapcmNetworkOptions::TinyOdgnet());
+  const torch::Tensor inputs = FlaggedInputs(CapcmNetworkOptions::TinyOdgnet(), 2);
+  const CapcmOutput output = net->forward(inputs);
+  const torch::Tensor targets = torch::rand({2, 50, 3});
+  const double without = CapcmLoss(output, targets, 0.0).item<double>();
+  const double with = CapcmLoss(output, targets, 1.0).item<double>();
+  const double orthogonality =
+      (OrthogonalityLoss(output.dictionaries[0]) + OrthogonalityLoss(output.dictionaries[1]))
+          .item<double>();
+  EXPECT_GT(orthogonality, 0.0);
+  EXPECT_NEAR(with - without, orthogonality, 1e-5);
+}
+
+TEST_F(CapcmTest, TinyOdgnetTrainsSavesLoadsAndIsDeterministic) {
+  // A few steps on one batch lower the multi-level loss.
+  torch::manual_seed(4);
+  CapcmNetworkOptions options = CapcmNetworkOptions::TinyOdgnet();
+  CapcmModel model = CapcmModel::Create(options, 4);
+  CapcmNet net = model.impl().net;
+  std::vector<CompletionInput> inputs;
+  std::vector<CompletionSample> samples;
+  for (int i = 0; i < 4; ++i) samples.push_back(MakeSyntheticSample(70 + i, "train"));
+  for (const CompletionSample& sample : samples) inputs.push_back({sample.object, sample.context});
+  std::vector<Vector3f> centers;
+  const torch::Tensor batch = MakeInputTensor(options, inputs, &centers);
+  torch::Tensor targets = torch::empty({4, 600, 3});
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 600; ++j) {
+      const Vector3f p = samples[i].target[j] - centers[i];
+      for (int c = 0; c < 3; ++c) targets[i][j][c] = p[c];
+    }
+  }
+  torch::optim::AdamW optimizer(net->parameters(), torch::optim::AdamWOptions(3e-3));
+  net->train();
+  double first = 0.0, last = 0.0;
+  for (int step = 0; step < 25; ++step) {
+    optimizer.zero_grad();
+    const torch::Tensor loss = CapcmLoss(net->forward(batch), targets, 1.0);
+    loss.backward();
+    optimizer.step();
+    (step == 0 ? first : last) = loss.item<double>();
+  }
+  std::printf("tiny ODGNet: loss %.4f -> %.4f in 25 steps, %lld parameters\n", first, last,
+              static_cast<long long>(model.NumParameters()));
+  EXPECT_LT(last, 0.8 * first);
+
+  // Save + Load keeps the architecture and its options by name and gives the same completions.
+  const CompletionSample& sample = samples[0];
+  const Points completed = model.Complete(sample.object, sample.context);
+  ASSERT_EQ(completed.size(), 64u);
+  ScopedTempDir dir;
+  model.Save(dir.File("odgnet.pt"));
+  const CapcmModel loaded = CapcmModel::Load(dir.File("odgnet.pt"));
+  EXPECT_EQ(loaded.options().architecture, CapcmArchitecture::kOdgnet);
+  EXPECT_TRUE(SameNetworkOptions(loaded.options(), options));
+  EXPECT_EQ(loaded.options().odgnet.up_factors, options.odgnet.up_factors);
+  EXPECT_EQ(loaded.NumParameters(), model.NumParameters());
+  const Points again = loaded.Complete(sample.object, sample.context);
+  for (size_t i = 0; i < completed.size(); ++i) EXPECT_EQ(again[i], completed[i]) << i;
+  // A stand-in with the same input sizes is another network.
+  EXPECT_FALSE(SameNetworkOptions(CapcmNetworkOptions::Tiny(), options));
+
+  // Equal seeds give equal networks and completions, another seed does not.
+  const Points a = CapcmModel::Create(options, 8).Complete(sample.object, sample.context);
+  const Points b = CapcmModel::Create(options, 8).Complete(sample.object, sample.context);
+  const Points c = CapcmModel::Create(options, 9).Complete(sample.object, sample.context);
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]) << i;
+  EXPECT_GT((a[0] - c[0]).norm() + (a[5] - c[5]).norm(), 0.0f);
+  // Counted work: positive, and the same for equal inputs.
+  EXPECT_GT(net->MultiplyAdds(batch), 0);
+  EXPECT_EQ(net->MultiplyAdds(batch), net->MultiplyAdds(batch));
+}
+
+// The stand-in's files (no "architecture" option) still load as the stand-in.
+TEST_F(CapcmTest, ShippedStandInWeightsLoadUnchanged) {
+  const std::string path = std::string(CAOA_SOURCE_DIR) + "/models/caoa/capcm.pt";
+  if (!FileExists(path)) GTEST_SKIP() << path << " not present";
+  const CapcmModel model = CapcmModel::Load(path);
+  EXPECT_EQ(model.options().architecture, CapcmArchitecture::kStandIn);
+  EXPECT_EQ(model.options().output_points(), 2048);
+}
+
 }  // namespace
 }  // namespace caoa

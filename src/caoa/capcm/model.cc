@@ -65,6 +65,25 @@ std::vector<int*> OptionFields(CapcmNetworkOptions* o, int* decoder) {
           &o->decoder_hidden};
 }
 
+// ODGNet's options, stored by name only for ODGNet networks (files of the stand-in, written
+// before ODGNet existed, have none and read as the stand-in).
+const char* const kOdgnetOptionNames[] = {
+    "odgnet_num_seeds",          "odgnet_seed_feature_dim",
+    "odgnet_global_feature_dim", "odgnet_decoder_dim",
+    "odgnet_num_dictionaries",   "odgnet_encoder_neighbors",
+    "odgnet_attention_dim",      "odgnet_attention_hidden_multiplier",
+    "odgnet_up_neighbors",       "odgnet_up_query_dim"};
+constexpr char kOdgnetUpFactors[] = "odgnet_up_factors";
+constexpr char kArchitecture[] = "architecture";
+
+std::vector<int*> OdgnetFields(OdgnetOptions* o) {
+  return {&o->num_seeds,          &o->seed_feature_dim,
+          &o->global_feature_dim, &o->decoder_dim,
+          &o->num_dictionaries,   &o->encoder_neighbors,
+          &o->attention_dim,      &o->attention_hidden_multiplier,
+          &o->up_neighbors,       &o->up_query_dim};
+}
+
 }  // namespace
 
 NetworkOptionValues CapcmOptionValues(const CapcmNetworkOptions& options) {
@@ -73,6 +92,12 @@ NetworkOptionValues CapcmOptionValues(const CapcmNetworkOptions& options) {
   const std::vector<int*> fields = OptionFields(&copy, &decoder);
   NetworkOptionValues values;
   for (size_t i = 0; i < fields.size(); ++i) values.ints[kOptionNames[i]] = *fields[i];
+  if (options.architecture == CapcmArchitecture::kOdgnet) {
+    values.strings[kArchitecture] = CapcmArchitectureName(options.architecture);
+    const std::vector<int*> odgnet = OdgnetFields(&copy.odgnet);
+    for (size_t i = 0; i < odgnet.size(); ++i) values.ints[kOdgnetOptionNames[i]] = *odgnet[i];
+    values.strings[kOdgnetUpFactors] = FormatUpFactors(options.odgnet.up_factors);
+  }
   return values;
 }
 
@@ -86,6 +111,21 @@ CapcmNetworkOptions CapcmOptionsFromValues(const NetworkOptionValues& values,
   }
   CAOA_CHECK_INPUT(decoder == 0 || decoder == 1, path, "unknown decoder " << decoder);
   options.decoder = static_cast<CapcmDecoder>(decoder);
+  if (values.strings.count(kArchitecture) > 0) {
+    try {
+      options.architecture = ParseCapcmArchitecture(values.String(kArchitecture, path));
+    } catch (const InputError&) {
+      CAOA_CHECK_INPUT(false, path,
+                       "unknown CAPCM architecture '" << values.String(kArchitecture, path) << "'");
+    }
+  }
+  if (options.architecture == CapcmArchitecture::kOdgnet) {
+    const std::vector<int*> odgnet = OdgnetFields(&options.odgnet);
+    for (size_t i = 0; i < odgnet.size(); ++i) {
+      *odgnet[i] = static_cast<int>(values.Int(kOdgnetOptionNames[i], path));
+    }
+    options.odgnet.up_factors = ParseUpFactors(values.String(kOdgnetUpFactors, path));
+  }
   options.Check();
   return options;
 }
@@ -98,7 +138,7 @@ bool SameNetworkOptions(const CapcmNetworkOptions& a, const CapcmNetworkOptions&
   for (size_t i = 0; i < fields_a.size(); ++i) {
     if (*fields_a[i] != *fields_b[i]) return false;
   }
-  return true;
+  return CapcmOptionValues(a) == CapcmOptionValues(b);
 }
 
 torch::Tensor MakeInputTensor(const CapcmNetworkOptions& options,

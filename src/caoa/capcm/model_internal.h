@@ -32,4 +32,10 @@ torch::Tensor MakeInputTensor(const CapcmNetworkOptions& options,
                               const std::vector<CompletionInput>& inputs,
                               std::vector<Vector3f>* centers);
 
+// The training loss (in the network's normalised frame): CD-L1 of the coarse points, of every
+// intermediate upsampling stage and of the completion against `targets` (input frame,
+// B x M x 3), plus orthogonality_weight x OrthogonalityLoss of every dictionary.
+torch::Tensor CapcmLoss(const CapcmOutput& output, const torch::Tensor& targets,
+                        double orthogonality_weight);
+
 }  // namespace caoa

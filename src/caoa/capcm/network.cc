@@ -30,6 +30,10 @@ torch::Tensor FoldingGrid(int count) {
 
 CapcmNetImpl::CapcmNetImpl(const CapcmNetworkOptions& options) : options_(options) {
   options_.Check();
+  if (options_.architecture == CapcmArchitecture::kOdgnet) {
+    odgnet_ = register_module("odgnet", Odgnet(options_.odgnet));
+    return;
+  }
   const int64_t f = options_.point_feature_dim, h = options_.local_feature_dim;
   const int64_t c = options_.center_feature_dim, g = options_.global_feature_dim;
   const int64_t d = options_.decoder_hidden;
@@ -63,10 +67,13 @@ CapcmNetImpl::CapcmNetImpl(const CapcmNetworkOptions& options) : options_(option
   child_grid_ = register_buffer("child_grid", FoldingGrid(options_.upsample_factor));
 }
 
+// The stand-in's linear layers, counted by MultiplyAdds().
+#define L(layer, x) ApplyLinear(layer, x, &counter_)
+
 CapcmNetImpl::Encoded CapcmNetImpl::Encode(const torch::Tensor& xyz, const torch::Tensor& flags) {
   const torch::Tensor object_mask = flags > 0;
-  const torch::Tensor features =
-      torch::relu(point_mlp2_(torch::relu(point_mlp1_(torch::cat({xyz, flags.unsqueeze(-1)}, 2)))));
+  const torch::Tensor features = torch::relu(
+      L(point_mlp2_, torch::relu(L(point_mlp1_, torch::cat({xyz, flags.unsqueeze(-1)}, 2)))));
   const torch::Tensor center_index =
       FarthestPointSampleIndices(xyz, options_.num_centers, object_mask);
   Encoded encoded;
@@ -74,29 +81,29 @@ CapcmNetImpl::Encoded CapcmNetImpl::Encode(const torch::Tensor& xyz, const torch
   // Neighbourhoods of object centres among all points: the context right next to the object
   // (floor, wall, neighbouring furniture) enters the local features.
   const torch::Tensor neighbors = KNearestIndices(encoded.centers, xyz, options_.neighbors);
-  const torch::Tensor point_projection = edge_neighbor_(features);
+  const torch::Tensor point_projection = L(edge_neighbor_, features);
   const torch::Tensor center_own = GatherRows(features, center_index);
   const torch::Tensor offsets = GatherRows(xyz, neighbors) - encoded.centers.unsqueeze(2);
   const torch::Tensor edges =
-      torch::relu(GatherRows(point_projection, neighbors) + edge_center_(center_own).unsqueeze(2) +
-                  edge_offset_(offsets));
-  const torch::Tensor local = torch::relu(edge_out_(std::get<0>(edges.max(2))));
-  encoded.center_features =
-      torch::relu(center_mlp2_(torch::relu(center_mlp1_(torch::cat({local, center_own}, 2)))));
+      torch::relu(GatherRows(point_projection, neighbors) +
+                  L(edge_center_, center_own).unsqueeze(2) + L(edge_offset_, offsets));
+  const torch::Tensor local = torch::relu(L(edge_out_, std::get<0>(edges.max(2))));
+  encoded.center_features = torch::relu(
+      L(center_mlp2_, torch::relu(L(center_mlp1_, torch::cat({local, center_own}, 2)))));
   const torch::Tensor scene = std::get<0>(torch::relu(point_projection).max(1));
   const torch::Tensor object = std::get<0>(encoded.center_features.max(1));
-  encoded.global = torch::relu(global_mlp_(torch::cat({object, scene}, 1)));
+  encoded.global = torch::relu(L(global_mlp_, torch::cat({object, scene}, 1)));
   return encoded;
 }
 
 torch::Tensor CapcmNetImpl::SeedHidden(const Encoded& encoded, const torch::Tensor& seeds) {
-  torch::Tensor hidden = seed_position_(seeds) + seed_global_(encoded.global).unsqueeze(1);
+  torch::Tensor hidden = L(seed_position_, seeds) + L(seed_global_, encoded.global).unsqueeze(1);
   if (options_.decoder == CapcmDecoder::kSeedUpsample) {
     // Each seed reads the feature of its nearest object centre. The bias-free projection is
     // applied to the S centres before the gather (the same numbers as projecting the gathered
     // rows, for half the work: S = 256 centres vs 512 seeds).
     const torch::Tensor nearest = NearestNeighbors(seeds, encoded.centers).indices;
-    hidden = hidden + GatherRows(seed_feature_(encoded.center_features), nearest);
+    hidden = hidden + GatherRows(L(seed_feature_, encoded.center_features), nearest);
   }
   return torch::relu(hidden);
 }
@@ -104,9 +111,9 @@ torch::Tensor CapcmNetImpl::SeedHidden(const Encoded& encoded, const torch::Tens
 torch::Tensor CapcmNetImpl::Upsample(const torch::Tensor& seeds, const torch::Tensor& hidden) {
   const int64_t batch = seeds.size(0), count = seeds.size(1);
   const int64_t factor = options_.upsample_factor;
-  const torch::Tensor codes = child_code_(child_grid_).view({1, 1, factor, -1});
+  const torch::Tensor codes = L(child_code_, child_grid_).view({1, 1, factor, -1});
   const torch::Tensor children = torch::relu(hidden.unsqueeze(2) + codes);
-  const torch::Tensor offsets = child_offset_(torch::relu(child_mlp_(children)));
+  const torch::Tensor offsets = L(child_offset_, torch::relu(L(child_mlp_, children)));
   return (seeds.unsqueeze(2) + offsets).reshape({batch, count * factor, 3});
 }
 
@@ -135,14 +142,39 @@ CapcmOutput CapcmNetImpl::forward(const torch::Tensor& inputs) {
     output.scale = (0.5 * (high - low)).amax(2, /*keepdim=*/true).clamp_min(1e-3);
   }
   const torch::Tensor normalised = (xyz - output.center) / output.scale;
+  if (odgnet_) {
+    OdgnetOutput odg = odgnet_->forward(normalised, flags, &counter_);
+    output.coarse = odg.coarse;
+    output.fine = odg.stages.back();
+    odg.stages.pop_back();
+    output.intermediate = std::move(odg.stages);
+    output.dictionaries = std::move(odg.dictionaries);
+    return output;
+  }
   const Encoded encoded = Encode(normalised, flags);
   const torch::Tensor regressed =
-      coarse_mlp2_(torch::relu(coarse_mlp1_(encoded.global))).view({batch, -1, 3});
+      L(coarse_mlp2_, torch::relu(L(coarse_mlp1_, encoded.global))).view({batch, -1, 3});
   output.coarse = options_.decoder == CapcmDecoder::kSeedUpsample
                       ? torch::cat({regressed, encoded.centers}, 1)
                       : regressed;
   output.fine = Upsample(output.coarse, SeedHidden(encoded, output.coarse));
   return output;
 }
+
+int64_t CapcmNetImpl::MultiplyAdds(const torch::Tensor& inputs) {
+  torch::NoGradGuard no_grad;
+  counter_ = MacCounter{true, 0};
+  try {
+    forward(inputs);
+  } catch (...) {
+    counter_ = MacCounter{};
+    throw;
+  }
+  const int64_t count = counter_.count;
+  counter_ = MacCounter{};
+  return count;
+}
+
+#undef L
 
 }  // namespace caoa

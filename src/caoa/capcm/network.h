@@ -12,13 +12,20 @@
 
 #include <torch/torch.h>
 
+#include <vector>
+
 #include "caoa/capcm/capcm_options.h"
+#include "caoa/capcm/odgnet.h"
 
 namespace caoa {
 
 struct CapcmOutput {
   torch::Tensor coarse;  // B x coarse_points x 3, normalised frame.
   torch::Tensor fine;    // B x output_points x 3, normalised frame.
+  // ODGNet: the outputs of the upsampling stages before the last (multi-level loss) and its
+  // dictionaries (dim x atoms, the orthogonality constraint); empty for the stand-in.
+  std::vector<torch::Tensor> intermediate;
+  std::vector<torch::Tensor> dictionaries;
   torch::Tensor center;  // B x 1 x 3: input frame = normalised * scale + center.
   torch::Tensor scale;   // B x 1 x 1.
 
@@ -34,6 +41,9 @@ class CapcmNetImpl : public torch::nn::Module {
   // device, or when a row has no object point.
   CapcmOutput forward(const torch::Tensor& inputs);
   const CapcmNetworkOptions& options() const { return options_; }
+  // Multiply-adds of one forward pass on `inputs` (linear layers and attention products; no
+  // gradient is recorded).
+  int64_t MultiplyAdds(const torch::Tensor& inputs);
 
  private:
   struct Encoded {
@@ -46,6 +56,8 @@ class CapcmNetImpl : public torch::nn::Module {
   torch::Tensor Upsample(const torch::Tensor& seeds, const torch::Tensor& hidden);
 
   CapcmNetworkOptions options_;
+  MacCounter counter_;
+  Odgnet odgnet_{nullptr};  // kOdgnet; the stand-in's layers below are left unregistered then.
   // Encoder.
   torch::nn::Linear point_mlp1_{nullptr}, point_mlp2_{nullptr};
   torch::nn::Linear edge_neighbor_{nullptr}, edge_center_{nullptr}, edge_offset_{nullptr};

@@ -103,12 +103,23 @@ std::vector<std::string> DatasetNames(const std::string& names) {
   return result;
 }
 
-// The multi-level CD-L1 loss: coarse and fine against the target, in the normalised frame.
-torch::Tensor CompletionLoss(const CapcmOutput& output, const torch::Tensor& targets) {
+}  // namespace
+
+torch::Tensor CapcmLoss(const CapcmOutput& output, const torch::Tensor& targets,
+                        double orthogonality_weight) {
   const torch::Tensor normalised_targets = output.Normalize(targets);
-  return ChamferL1Loss(output.coarse, normalised_targets) +
-         ChamferL1Loss(output.fine, normalised_targets);
+  torch::Tensor loss = ChamferL1Loss(output.coarse, normalised_targets);
+  for (const torch::Tensor& level : output.intermediate) {
+    loss = loss + ChamferL1Loss(level, normalised_targets);
+  }
+  loss = loss + ChamferL1Loss(output.fine, normalised_targets);
+  for (const torch::Tensor& dictionary : output.dictionaries) {
+    loss = loss + orthogonality_weight * OrthogonalityLoss(dictionary);
+  }
+  return loss;
 }
+
+namespace {
 
 size_t BatchesPerEpoch(const CapcmTrainOptions& options, const MixedBatches& loader) {
   size_t num_batches = loader.batches_per_epoch();
@@ -151,7 +162,8 @@ double TrainEpoch(const CapcmTrainOptions& options, int epoch, CapcmNet net,
     if (batch.size > 0) {
       const torch::Tensor inputs = ToTensor(batch.inputs, batch.size, batch.input_points, 4);
       const torch::Tensor targets = ToTensor(batch.targets, batch.size, batch.target_points, 3);
-      const torch::Tensor loss = CompletionLoss(net->forward(inputs), targets);
+      const torch::Tensor loss =
+          CapcmLoss(net->forward(inputs), targets, options.orthogonality_weight);
       loss.backward();
       value = loss.item<double>();
       CAOA_CHECK(std::isfinite(value))
@@ -271,6 +283,7 @@ void CapcmTrainOptions::Check() const {
       learning_rate > 0 && min_learning_rate >= 0 && min_learning_rate <= learning_rate, "--lr",
       "need 0 <= min_learning_rate <= learning_rate, 0 < learning_rate");
   CAOA_CHECK_INPUT(weight_decay >= 0, "--weight-decay", "must be >= 0");
+  CAOA_CHECK_INPUT(orthogonality_weight >= 0, "--orthogonality-weight", "must be >= 0");
   CAOA_CHECK_INPUT(lr_step_epochs >= 1 && lr_gamma > 0 && lr_gamma <= 1, "--lr-step",
                    "need lr_step_epochs >= 1 and 0 < lr_gamma <= 1");
   CAOA_CHECK_INPUT(max_batches_per_epoch >= 0 && max_val_samples >= 0, "--max-batches",

@@ -1,5 +1,6 @@
 // CAPCM training: AdamW with the paper's step decay (x0.8 every 20 epochs, floor 5e-6) or cosine
-// annealing, multi-level CD-L1 loss (coarse + fine, in the network's normalised frame), per-epoch
+// annealing, multi-level CD-L1 loss (coarse + fine, in the network's normalised frame; ODGNet:
+// coarse + every upsampling stage + the orthogonality of its dictionaries), per-epoch
 // validation CD-L1 / CD-L2 (x1000, in the dataset's frame), atomic checkpoints and --resume, on
 // nn/'s training loop.
 //
@@ -44,6 +45,9 @@ struct CapcmTrainOptions {
   int target_points = 2048;     // Target samples per object for the loss.
   double learning_rate = 5e-4;  // Paper (AdamW).
   double weight_decay = 5e-4;
+  // ODGNet: weight of the orthogonality constraint of every dictionary against the sum of the
+  // CD-L1 levels (ODGNet: 1e3 x CD-L1 levels + 1e3 x mean squared Gram error, i.e. 1).
+  double orthogonality_weight = 1.0;
   LrSchedule schedule = LrSchedule::kStep;
   int lr_step_epochs = 20;  // Paper: LambdaLR step 20, gamma 0.8, minimum 5e-6.
   double lr_gamma = 0.8;

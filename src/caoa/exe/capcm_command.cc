@@ -55,13 +55,26 @@ int RunTrainCapcm(int argc, char** argv) {
   AddDistributedOptions(&app, &options.distributed);
   app.add_option("--max-batches", options.max_batches_per_epoch, "batches per epoch (0 = all)");
   app.add_option("--max-val-samples", options.max_val_samples, "validation samples (0 = all)");
-  app.add_option("--decoder", decoder, "seed-upsample or pcn")
+  std::string architecture = CapcmArchitectureName(options.network.architecture);
+  std::string odgnet_size = "compact";
+  app.add_option("--architecture", architecture,
+                 "standin (EdgeConv + seeds + one x4 stage) or odgnet (docs/networks.md)")
+      ->check(CLI::IsMember({"standin", "odgnet"}));
+  app.add_option("--odgnet-size", odgnet_size,
+                 "odgnet: compact (2,048 points, trains on a CPU) or paper (the published PCN "
+                 "widths and depths, 16,384 points)")
+      ->check(CLI::IsMember({"compact", "paper"}));
+  app.add_option("--orthogonality-weight", options.orthogonality_weight,
+                 "odgnet: weight of the dictionaries' orthogonality loss");
+  app.add_option("--decoder", decoder, "standin: seed-upsample or pcn")
       ->check(CLI::IsMember({"seed-upsample", "pcn"}));
   app.add_option("--object-points", options.network.object_points, "object points of the input");
   app.add_option("--context-points", options.network.context_points,
                  "context points of the input (0 = the normal setting, object points only)");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   options.network.decoder = ParseCapcmDecoder(decoder);
+  options.network.architecture = ParseCapcmArchitecture(architecture);
+  options.network.odgnet = OdgnetOptionsNamed(odgnet_size);
   options.synthetic_to_scan_axes = !keep_synthetic_axes;
   options.schedule = schedule == "cosine" ? LrSchedule::kCosine : LrSchedule::kStep;
   options.on_epoch_end = CapcmCurveWriter(options.out_dir);
