@@ -653,6 +653,31 @@ TEST_F(CapcmTest, TinyOdgnetTrainsSavesLoadsAndIsDeterministic) {
   EXPECT_EQ(net->MultiplyAdds(batch), net->MultiplyAdds(batch));
 }
 
+// `caoa train capcm --architecture odgnet`: the trainer's checkpoint keeps the architecture, and
+// resuming it as the stand-in is refused.
+TEST_F(CapcmTest, OdgnetTrainingCheckpointsItsArchitecture) {
+  ScopedTempDir data;
+  WriteSyntheticDataset(data.path(), 8, 2);
+  ScopedTempDir out;
+  CapcmTrainOptions options = TinyTraining(data.path(), out.File("odgnet"));
+  options.network = CapcmNetworkOptions::TinyOdgnet();
+  options.epochs = 1;
+  const CapcmTrainResult result = TrainCapcm(options);
+  ASSERT_EQ(result.history.size(), 1u);
+  EXPECT_TRUE(std::isfinite(result.history[0].train_loss));
+  EXPECT_TRUE(std::isfinite(result.history[0].val_cd_l1_x1000));
+  EXPECT_EQ(CapcmModel::Load(result.weights_path).options().architecture,
+            CapcmArchitecture::kOdgnet);
+  CapcmTrainOptions as_stand_in = TinyTraining(data.path(), out.File("odgnet"));
+  as_stand_in.epochs = 2;
+  as_stand_in.resume = true;
+  EXPECT_THROW(TrainCapcm(as_stand_in), InputError);
+  CapcmTrainOptions resumed = options;
+  resumed.epochs = 2;
+  resumed.resume = true;
+  EXPECT_EQ(TrainCapcm(resumed).first_epoch_run, 2);
+}
+
 // The stand-in's files (no "architecture" option) still load as the stand-in.
 TEST_F(CapcmTest, ShippedStandInWeightsLoadUnchanged) {
   const std::string path = std::string(CAOA_SOURCE_DIR) + "/models/caoa/capcm.pt";
