@@ -9,7 +9,7 @@ if(CAOA_BUILD_TESTS)
   caoa_add_test(caoa_layering_test SOURCES testing/layering_test.cc DEPS caoa_util)
 endif()
 
-foreach(module util geometry io eval render nn dataset sim capcm align baseline segment pipeline exe)
+foreach(module util geometry io eval render nn dataset sim capcm align baseline segment segnet pipeline exe)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -61,8 +61,10 @@ int RunAlign(int argc, char** argv) {
   app.add_option("--models", job.models_dir, "weights folder (the shipped models)");
   app.add_option("--out", job.out_dir, "output folder")->required();
   app.add_option("--masks", masks, "instance masks: gt | predicted | segmenter");
-  std::string segmenter = FindSegmenterPath();
-  app.add_option("--segmenter", segmenter, "--masks segmenter: the model (shipped one by default)");
+  std::string segmenter;
+  app.add_option("--segmenter", segmenter,
+                 "--masks segmenter: learned | rules (the shipped ones) or a model file (default: "
+                 "the shipped learned one when there is one, else the rule one)");
   double runner_up_ratio = kDefaultRunnerUpRatio;
   app.add_option("--runner-up-ratio", runner_up_ratio,
                  "--masks segmenter: also consider a category whose probability is at least this "
@@ -111,7 +113,7 @@ int RunAlign(int argc, char** argv) {
   job.scans = ExpandScans(scan_arguments, scan_list);
   job.masks = ParseMaskSource(masks);
   if (job.masks == MaskSource::kSegmenter) {
-    if (segmenter.empty()) segmenter = DefaultSegmenterPath();
+    segmenter = ResolveSegmenterName(segmenter);
     job.segment = LoadSegmenterMasks(segmenter, runner_up_ratio);
     job.mask_settings = SegmenterSettings(segmenter, runner_up_ratio);
   }

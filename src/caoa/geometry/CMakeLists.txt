@@ -1,5 +1,6 @@
 caoa_add_library(caoa_geometry
   SOURCES types.cc pose.cc sampling.cc knn.cc chamfer.cc primitives.cc normals.cc
+          over_segmentation.cc
   DEPS caoa_util Eigen3::Eigen OpenMP::OpenMP_CXX)
 # The VTK isosurface, apart so that the readers (and the fuzz build, which finds no VTK) do not
 # link VTK.

@@ -38,7 +38,7 @@ caoa_add_library(caoa_pipeline
           segment_job.cc shipped_models.cc segmenter_masks.cc demo.cc box_check_job.cc
           scan_benchmark.cc scan_statistics.cc cad_pool_index.cc completion_pictures.cc
           dataset_pictures.cc vox_pool.cc viewer_page.cc viewer_mesh.cc ${CAOA_VIEWER_SCRIPT_CC}
-  DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_segment caoa_eval caoa_io
+  DEPS caoa_align caoa_capcm caoa_baseline caoa_render caoa_dataset caoa_segment caoa_segnet caoa_eval caoa_io
        caoa_nn caoa_vox_mesh)
 # `caoa view` (viewer_page.h): its decimation uses Open3D, its base64 nettle (both private).
 target_link_libraries(caoa_pipeline PRIVATE Open3D::Open3D PkgConfig::NETTLE)

@@ -6,6 +6,7 @@
 #include "caoa/io/instance_masks.h"
 #include "caoa/io/json.h"
 #include "caoa/segment/segment.h"
+#include "caoa/segnet/learned_train.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
@@ -72,7 +73,8 @@ std::map<std::string, int> WrittenEarlier(const std::string& summary_path,
 
 SegmentJobReport RunSegmentJob(const SegmentJobOptions& options) {
   options.Check();
-  const InstanceSegmenter segmenter = InstanceSegmenter::Load(options.segmenter);
+  // The learned segmenter or the rule one, by the file's content.
+  const SegmentFunction segmenter = LoadSegmentFunction(options.segmenter);
   const std::string sha256 = Sha256OfFile(options.segmenter);
   std::vector<std::string> scans = options.scans;
   std::sort(scans.begin(), scans.end());
@@ -113,7 +115,7 @@ SegmentJobReport RunSegmentJob(const SegmentJobOptions& options) {
       const ScanNetScene scene = ReadScanInput(path, options.max_scan_vertices);
       scan_id = scene.scene_id;
       const std::vector<PredictedInstance> instances = ToPredictedInstances(
-          segmenter.Segment(scene.mesh.vertices, OverSegmentationOf(scene)), scene.scene_id);
+          segmenter(scene.scene_id, scene.mesh, OverSegmentationOf(scene)), scene.scene_id);
       WriteInstancePredictions(JoinPaths(options.out_dir, scene.scene_id + ".txt"), instances,
                                scene.mesh.NumVertices());
       ++report.written_scans;

@@ -5,6 +5,7 @@
 
 #include "caoa/pipeline/align_job.h"
 #include "caoa/segment/segment.h"
+#include "caoa/segnet/learned_train.h"
 #include "caoa/util/check.h"
 #include "caoa/util/sha256.h"
 
@@ -19,10 +20,11 @@ std::function<ScanObjects(const ScanNetScene&)> LoadSegmenterMasks(const std::st
   CategoryRanking rule;
   rule.runner_up_ratio = runner_up_ratio;
   rule.Check();
-  auto segmenter = std::make_shared<const InstanceSegmenter>(InstanceSegmenter::Load(path));
+  // The learned segmenter (a network file) or the rule one (its JSON), by the file's content.
+  const SegmentFunction segmenter = LoadSegmentFunction(path);
   return [segmenter, rule](const ScanNetScene& scene) {
     const std::vector<SegmentedInstance> instances =
-        segmenter->Segment(scene.mesh.vertices, OverSegmentationOf(scene));
+        segmenter(scene.scene_id, scene.mesh, OverSegmentationOf(scene));
     ScanObjects objects;
     for (size_t k = 0; k < instances.size(); ++k) {
       const SegmentedInstance& instance = instances[k];

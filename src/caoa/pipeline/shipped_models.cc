@@ -123,4 +123,21 @@ std::string DefaultSegmenterPath() {
   return found;
 }
 
+std::string ResolveSegmenterName(const std::string& name) {
+  if (name != "" && name != "learned" && name != "rules") return name;
+  if (name == "rules") return DefaultSegmenterPath();
+  const std::string rules = FindSegmenterPath();
+  const std::string learned =
+      rules.empty() ? "" : JoinPaths(Dirname(rules), kLearnedSegmenterFile);
+  if (name == "learned") {
+    CAOA_CHECK_INPUT(!learned.empty() && FileExists(learned), "shipped learned segmenter",
+                     "not found beside the shipped rule segmenter ("
+                         << (rules.empty() ? std::string("none found") : rules)
+                         << "); pass --segmenter <file>");
+    return learned;
+  }
+  if (!learned.empty() && FileExists(learned)) return learned;
+  return DefaultSegmenterPath();
+}
+
 }  // namespace caoa

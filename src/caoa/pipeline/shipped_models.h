@@ -29,4 +29,12 @@ std::string FindSegmenterPath();
 std::string DefaultModelsDir();
 std::string DefaultSegmenterPath();
 
+// The learned segmenter's file name beside the rule segmenter's segmenter.json.
+constexpr char kLearnedSegmenterFile[] = "learned.pt";
+
+// --segmenter NAME: "rules" the shipped rule segmenter (segmenter.json), "learned" the shipped
+// learned one (learned.pt beside it; InputError when absent), "" the learned one when shipped,
+// else the rule one; anything else is a model file's path, returned as it is.
+std::string ResolveSegmenterName(const std::string& name);
+
 }  // namespace caoa

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "caoa/geometry/over_segmentation.h"
 #include "caoa/geometry/types.h"
 #include "caoa/util/random.h"
 
@@ -113,12 +114,6 @@ std::vector<float> RenderDepthFrame(const SceneGeometry& scene, const Eigen::Mat
                                     const DepthIntrinsics& intrinsics, const DepthNoiseOptions& noise,
                                     Rng* rng, std::vector<int>* instance_of_pixel = nullptr);
 
-// ScanNet-style over-segmentation of a mesh: a Felzenszwalb-Huttenlocher graph segmentation of
-// the mesh edges weighted by the difference of the vertex normals (threshold `k_threshold`), then
-// segments smaller than `min_vertices` merged into neighbours. With `vertex_instance` (empty or
-// one per vertex), no segment joins vertices of different instances, so that unions of segments
-// reproduce the instances exactly. Returns per vertex a segment id (a vertex index).
-std::vector<int> SegmentMesh(const TriangleMesh& mesh, const std::vector<int>& vertex_instance,
-                             double k_threshold, int min_vertices);
+// SegmentMesh (the over-segmentation) lives in geometry/over_segmentation.h.
 
 }  // namespace caoa

@@ -207,20 +207,7 @@ TriangleMesh SimplifyToVertexSpacing(const TriangleMesh& mesh, double vertex_spa
   return FromOpen3d(*simplified);
 }
 
-Points VertexNormals(const TriangleMesh& mesh) {
-  Points normals(mesh.NumVertices(), Vector3f::Zero());
-  for (const Vector3i& f : mesh.faces) {
-    // The cross product's length is twice the area: an area-weighted sum.
-    const Vector3f n = (mesh.vertices[f[1]] - mesh.vertices[f[0]])
-                           .cross(mesh.vertices[f[2]] - mesh.vertices[f[0]]);
-    for (int k = 0; k < 3; ++k) normals[f[k]] += n;
-  }
-  for (Vector3f& n : normals) {
-    const float norm = n.norm();
-    n = norm > 0.0f ? Vector3f(n / norm) : Vector3f::Zero();
-  }
-  return normals;
-}
+Points VertexNormals(const TriangleMesh& mesh) { return MeshVertexNormals(mesh); }
 
 void LabelVertices(const SceneGeometry& scene, SurfaceQuery* surfaces, double instance_cutoff_m,
                    double color_noise, Rng* rng, TriangleMesh* mesh,

@@ -34,31 +34,33 @@ const std::map<std::string, std::set<std::string>>& AllowedIncludes() {
       {"dataset", {"util", "geometry", "io"}},
       {"capcm", {"util", "geometry", "io", "nn", "dataset"}},
       {"align", {"util", "geometry", "io", "eval", "nn", "dataset"}},
+      // The learned instance segmenter (#22): the rule segmenter's types and scoring + nn.
+      {"segnet", {"util", "geometry", "io", "segment", "nn"}},
       {"pipeline",
        {"util", "geometry", "io", "render", "eval", "segment", "baseline", "nn", "dataset",
-        "capcm", "align"}},
+        "capcm", "align", "segnet"}},
       // The simulator generates worlds and synthetic datasets: it writes with io/ and dataset/;
       // caoa_simulate (the `caoa simulate` job) adds the world pictures (render/) and the
       // annotation statistics of world.json (eval/). Nothing below it knows it exists.
       {"sim", {"util", "geometry", "io", "render", "eval", "dataset"}},
       {"exe",
        {"util", "geometry", "io", "render", "eval", "segment", "baseline", "nn", "dataset",
-        "capcm", "align", "pipeline", "sim"}},
+        "capcm", "align", "segnet", "pipeline", "sim"}},
       // The Python module: bindings of the libraries, beside exe/ (never used by it).
       {"pybind",
        {"util", "geometry", "io", "render", "eval", "segment", "baseline", "nn", "dataset",
-        "capcm", "align", "pipeline", "sim"}},
+        "capcm", "align", "segnet", "pipeline", "sim"}},
       // Test helpers (test-only libraries): the tiny world fixture uses the simulator.
       {"testing",
        {"util", "geometry", "io", "render", "eval", "segment", "baseline", "nn", "dataset",
-        "capcm", "align", "pipeline", "sim"}},
+        "capcm", "align", "segnet", "pipeline", "sim"}},
   };
   return allowed;
 }
 
 // The folders whose code may include LibTorch (torch/torch.h is slow to compile and heavy to link).
 const std::set<std::string>& TorchFolders() {
-  static const std::set<std::string> folders = {"nn", "capcm", "align", "testing"};
+  static const std::set<std::string> folders = {"nn", "capcm", "align", "segnet", "testing"};
   return folders;
 }
 
