@@ -95,6 +95,10 @@ int RunTrainLearnedSegmenterImpl(int argc, char** argv) {
                  "share of training scenes over-segmented by the k-NN rule");
   app.add_option("--pairs-per-scene", train.max_pairs_per_scene, "cluster pairs per state");
   app.add_option("--points", train.segmenter.points_per_cluster, "points per cluster");
+  app.add_flag_callback(
+      "--no-class-balance", [&train] { train.balance_classes = false; },
+      "all classes weigh the same in the class loss (default: 1 / sqrt(instances))");
+  app.add_option("--hidden", train.segmenter.hidden_width, "affinity and class head width");
   app.add_option("--width", train.segmenter.point_width, "point network width");
   app.add_option("--segments", segments, "auto | file | mesh | knn (at inference)");
   app.add_option("--epochs", train.loop.epochs, "epochs");
@@ -201,13 +205,17 @@ int RunEvalSegmenter(int argc, char** argv) {
   app.add_option("--max-scenes", eval.max_scenes, "(0 = all)");
   app.add_option("--threads", eval.num_threads, "scenes in parallel");
   app.add_option("--output-json", output_json, "write the metrics as JSON here");
+  app.add_option("--iou", eval.iou_threshold, "IoU threshold of a match (AP@0.5: 0.5)");
+  double merge_threshold = 0.0;
+  app.add_option("--merge-threshold", merge_threshold,
+                 "learned segmenter: merge threshold instead of the model's (0 = the model's)");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   model = ResolveSegmenterName(model);
   CAOA_CHECK_INPUT(scan.empty() != eval.world_dir.empty(), "--world",
                    "give either --world or --scan (with --annotation)");
   CAOA_CHECK_INPUT(scan.empty() || !annotation.empty(), "--annotation",
                    "--scan needs the scan's S2C-Completion file");
-  const SegmentFunction segment = LoadSegmentFunction(model);
+  const SegmentFunction segment = LoadSegmentFunction(model, merge_threshold);
   const SegmentationMetrics metrics =
       scan.empty() ? EvaluateSegmentFunction(segment, eval)
                    : EvaluateSegmentFunctionOnScan(segment, scan, annotation, eval.iou_threshold,

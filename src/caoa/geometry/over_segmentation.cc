@@ -183,13 +183,17 @@ std::vector<int> SegmentMesh(const TriangleMesh& mesh, const std::vector<int>& v
                       min_vertices);
 }
 
-std::vector<int> SegmentPointCloud(const Points& points, const PointSegmentationOptions& options) {
+std::vector<int> SegmentPointCloud(const Points& points, const PointSegmentationOptions& options,
+                                   std::vector<std::pair<int, int>>* edges_out,
+                                   Points* normals_out) {
   options.Check();
   for (const Vector3f& p : points) CAOA_CHECK(p.allFinite()) << "non-finite point";
   if (points.empty()) return {};
-  const Points normals = EstimateNormals(points, options.normal_neighbors);
-  const std::vector<WeightedEdge> edges = NormalDifferenceEdges(
-      points, normals, KnnEdges(points, options.neighbors, options.max_edge_m), true);
+  Points normals = EstimateNormals(points, options.normal_neighbors);
+  std::vector<std::pair<int, int>> pairs = KnnEdges(points, options.neighbors, options.max_edge_m);
+  const std::vector<WeightedEdge> edges = NormalDifferenceEdges(points, normals, pairs, true);
+  if (edges_out != nullptr) *edges_out = std::move(pairs);
+  if (normals_out != nullptr) *normals_out = std::move(normals);
   return Felzenszwalb(static_cast<int>(points.size()), edges, {}, options.k_threshold,
                       options.min_vertices);
 }

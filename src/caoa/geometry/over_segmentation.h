@@ -33,7 +33,10 @@ struct PointSegmentationOptions {
 // the normals are PCA normals (unoriented: an edge weighs 1 - |cos| of its normals, and convexity
 // is judged with the second normal turned towards the first). Returns per point a segment id (a
 // point index). Deterministic. Throws caoa::Error for non-finite points.
-std::vector<int> SegmentPointCloud(const Points& points, const PointSegmentationOptions& options);
+// `edges` and `normals` (may be null) receive the k-NN graph (KnnEdges) and the PCA normals.
+std::vector<int> SegmentPointCloud(const Points& points, const PointSegmentationOptions& options,
+                                   std::vector<std::pair<int, int>>* edges = nullptr,
+                                   Points* normals = nullptr);
 
 // The edges of a segmentation's adjacency: for every pair of segments (by their ids, a < b) the
 // number of graph edges between them. `edges` are vertex pairs (mesh edges or k-NN edges).

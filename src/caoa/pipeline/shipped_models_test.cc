@@ -83,6 +83,20 @@ TEST(ShippedModels, EnvironmentWinsAndIsTheOnlyPlace) {
   EXPECT_EQ(DefaultSegmenterPath(), dir.File("seg.json"));
 }
 
+TEST(ShippedModels, SegmenterNamesPickTheLearnedOrTheRuleModel) {
+  ScopedTempDir dir;
+  WriteTestFile(dir.File("segmenter.json"), "{}");
+  const ScopedEnv segmenter("CAOA_SEGMENTER", dir.File("segmenter.json").c_str());
+  EXPECT_EQ(ResolveSegmenterName("rules"), dir.File("segmenter.json"));
+  EXPECT_EQ(ResolveSegmenterName(""), dir.File("segmenter.json"));  // No learned one yet.
+  EXPECT_THROW(ResolveSegmenterName("learned"), InputError);
+  EXPECT_EQ(ResolveSegmenterName("some/model.pt"), "some/model.pt");
+  WriteTestFile(dir.File(kLearnedSegmenterFile), "x");
+  EXPECT_EQ(ResolveSegmenterName(""), dir.File(kLearnedSegmenterFile));
+  EXPECT_EQ(ResolveSegmenterName("learned"), dir.File(kLearnedSegmenterFile));
+  EXPECT_EQ(ResolveSegmenterName("rules"), dir.File("segmenter.json"));
+}
+
 TEST(ShippedModels, NoneFoundNamesEveryPlaceSearched) {
   ScopedTempDir dir;
   const std::string missing = dir.File("no-such-models");

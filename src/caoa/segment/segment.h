@@ -264,6 +264,9 @@ struct SegmentationMetrics {
   double recall_at_threshold = 0.0;     // Share of truth instances matched by a prediction.
   double mean_seconds_per_scene = 0.0;  // Segment() only (not reading the files).
   double median_seconds_per_scene = 0.0;
+  // Process CPU time of Segment() per scene (all threads; 0 when not measured): on a shared
+  // machine the wall time above also counts the other jobs' share of the cores.
+  double mean_cpu_seconds_per_scene = 0.0;
   struct PerClass {
     int truth = 0;
     int predictions = 0;

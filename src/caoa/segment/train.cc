@@ -623,7 +623,8 @@ std::string SegmentationMetrics::ToJson() const {
                {"precision_at_threshold", precision_at_threshold},
                {"recall_at_threshold", recall_at_threshold},
                {"mean_seconds_per_scene", mean_seconds_per_scene},
-               {"median_seconds_per_scene", median_seconds_per_scene}};
+               {"median_seconds_per_scene", median_seconds_per_scene},
+               {"mean_cpu_seconds_per_scene", mean_cpu_seconds_per_scene}};
   Json classes = Json::object();
   for (const auto& [name, c] : per_class) {
     classes[name] = {{"truth", c.truth},
@@ -686,6 +687,11 @@ std::string SegmentationMetrics::Summary() const {
   std::snprintf(line, sizeof(line), "segmentation time per scene: mean %.3f s, median %.3f s\n",
                 mean_seconds_per_scene, median_seconds_per_scene);
   out << line;
+  if (mean_cpu_seconds_per_scene > 0.0) {
+    std::snprintf(line, sizeof(line), "segmentation CPU time per scene: mean %.3f s\n",
+                  mean_cpu_seconds_per_scene);
+    out << line;
+  }
   out << "class       truth  pred   AP50   proposal-recall  accuracy\n";
   for (const auto& [name, c] : per_class) {
     std::snprintf(line, sizeof(line), "%-10s %6d %5d  %.3f  %.3f            %.3f\n", name.c_str(),

@@ -48,7 +48,7 @@ std::vector<std::string> SplitClasses(const std::string& joined) {
 }  // namespace
 
 SegmenterNetImpl::SegmenterNetImpl(int point_width, int hidden_width, int num_classes) {
-  point_mlp = register_module("point_mlp", Mlp({kPointFeatures, 32, point_width}, true));
+  point_mlp = register_module("point_mlp", Mlp({kPointFeatures, 64, point_width}, true));
   embed_mlp = register_module("embed_mlp",
                               Mlp({point_width + kClusterFeatures, point_width, point_width}, true));
   affinity_mlp = register_module(

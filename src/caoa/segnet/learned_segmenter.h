@@ -36,8 +36,8 @@ constexpr char kStructureClass[] = "structure";
 struct LearnedSegmenterOptions {
   // The network (fixed when it is built; stored in the model file).
   int points_per_cluster = 64;  // Points sampled of each cluster for the point network.
-  int point_width = 64;         // Width of the point MLP (and of the embedding).
-  int hidden_width = 64;        // Width of the affinity and category heads.
+  int point_width = 128;        // Width of the point MLP (and of the embedding).
+  int hidden_width = 128;       // Width of the affinity and category heads.
   // Classes: [0] "" (none), then CAD synsets, then "structure" (kStructureClass).
   std::vector<std::string> classes;
   // Inference (stored in the file too; chosen on the twin's validation scans by training).

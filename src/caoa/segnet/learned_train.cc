@@ -1,6 +1,8 @@
 #include "caoa/segnet/learned_train.h"
 
 #include <algorithm>
+#include <array>
+#include <ctime>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -220,6 +222,23 @@ TrainState SampleState(const TrainScene& scene, int max_pairs, Rng* rng) {
     out.pairs.push_back({a, b, p[2]});
     out.pair_label.push_back(k < take_pos ? 1.0f : 0.0f);
   }
+  // The class head sees whole instances too (what the merging ends with): up to a quarter of
+  // max_pairs groups, in random order (no pairs).
+  std::vector<int> groups;
+  for (size_t g = 0; g < scene.group_segments.size(); ++g) {
+    if (!scene.group_segments[g].empty()) groups.push_back(static_cast<int>(g));
+  }
+  for (int i = static_cast<int>(groups.size()) - 1; i > 0; --i) {
+    std::swap(groups[i], groups[rng->UniformInt(0, i)]);
+  }
+  groups.resize(std::min<size_t>(groups.size(), std::max(1, max_pairs / 4)));
+  for (int g : groups) {
+    Cluster whole;
+    whole.segments = scene.group_segments[g];
+    for (int s : whole.segments) whole.stats.Add(scene.graph.stats[s]);
+    out.clusters.push_back(std::move(whole));
+    out.cluster_class.push_back(scene.group_class.at(g));
+  }
   return out;
 }
 
@@ -230,7 +249,7 @@ struct StateLoss {
 
 StateLoss LossOfStates(segnet::SegmenterNetImpl& net, const std::vector<const TrainScene*>& scenes,
                        const std::vector<TrainState>& states, int points_per_cluster,
-                       double class_weight) {
+                       double class_weight, const torch::Tensor& class_weights) {
   std::vector<torch::Tensor> logits, labels, weights, class_logits, class_targets;
   for (size_t k = 0; k < states.size(); ++k) {
     const TrainState& state = states[k];
@@ -287,8 +306,9 @@ StateLoss LossOfStates(segnet::SegmenterNetImpl& net, const std::vector<const Tr
     out.loss = out.loss + pair_loss;
   }
   if (!class_logits.empty()) {
-    const torch::Tensor class_loss =
-        torch::nn::functional::cross_entropy(torch::cat(class_logits), torch::cat(class_targets));
+    const torch::Tensor class_loss = torch::nn::functional::cross_entropy(
+        torch::cat(class_logits), torch::cat(class_targets),
+        torch::nn::functional::CrossEntropyFuncOptions().weight(class_weights));
     out.class_loss = class_loss.item<double>();
     out.loss = out.loss + class_weight * class_loss;
   }
@@ -361,6 +381,31 @@ LearnedSegmenterTrainResult TrainLearnedSegmenter(const LearnedSegmenterTrainOpt
     result.read_seconds = timer.ElapsedSeconds();
   }
 
+  // Class weights against the imbalance (chairs and "none" dominate): 1 / sqrt(instances of the
+  // class in the training scenes), normalised to mean 1 over the classes that occur.
+  std::vector<double> class_count(model_options.classes.size(), 0.0);
+  for (int k = 0; k < num_train; ++k) {
+    for (size_t g = 0; g < scenes[k].group_segments.size(); ++g) {
+      if (!scenes[k].group_segments[g].empty()) {
+        class_count[scenes[k].group_class.at(static_cast<int>(g))] += 1.0;
+      }
+    }
+  }
+  std::vector<float> weights(class_count.size(), 0.0f);
+  double weight_sum = 0.0;
+  int occurring = 0;
+  for (size_t c = 0; c < class_count.size(); ++c) {
+    if (class_count[c] > 0) {
+      weights[c] = static_cast<float>(1.0 / std::sqrt(class_count[c]));
+      weight_sum += weights[c];
+      ++occurring;
+    }
+  }
+  for (float& w : weights) w = occurring > 0 ? static_cast<float>(w * occurring / weight_sum) : 1.0f;
+  const torch::Tensor class_weights = options.balance_classes
+                                          ? torch::tensor(weights)
+                                          : torch::ones({static_cast<int64_t>(weights.size())});
+
   LearnedSegmenter segmenter(model_options, options.loop.seed);
   segnet::SegmenterNetImpl& net = *segmenter.impl().net;
   torch::optim::AdamW optimizer(
@@ -389,7 +434,7 @@ LearnedSegmenterTrainResult TrainLearnedSegmenter(const LearnedSegmenterTrainOpt
       optimizer.zero_grad();
       if (!batch.empty()) {
         const StateLoss loss =
-            LossOfStates(net, batch, states, points, options.class_loss_weight);
+            LossOfStates(net, batch, states, points, options.class_loss_weight, class_weights);
         loss.loss.backward();
         loss_sum += loss.loss.item<double>() * batch.size();
         progress->Advance(1, StrCat("pair ", loss.pair_loss, " class ", loss.class_loss));
@@ -418,7 +463,8 @@ LearnedSegmenterTrainResult TrainLearnedSegmenter(const LearnedSegmenterTrainOpt
       Rng rng(DeriveSeed(options.loop.seed, "segmenter_validation", k));
       const std::vector<TrainState> states = {
           SampleState(scenes[k], options.max_pairs_per_scene, &rng)};
-      const StateLoss l = LossOfStates(net, {&scenes[k]}, states, points, options.class_loss_weight);
+      const StateLoss l = LossOfStates(net, {&scenes[k]}, states, points,
+                                       options.class_loss_weight, class_weights);
       loss += l.loss.item<double>();
       pair += l.pair_loss;
       cls += l.class_loss;
@@ -463,7 +509,8 @@ LearnedSegmenterTrainResult TrainLearnedSegmenter(const LearnedSegmenterTrainOpt
     manifest["data"] = {{"world", options.world_dir},
                         {"train_scenes", num_train},
                         {"holdout_scenes", options.holdout_scenes},
-                        {"knn_share", options.knn_share}};
+                        {"knn_share", options.knn_share},
+                        {"balance_classes", options.balance_classes}};
     manifest["seed"] = options.loop.seed;
     manifest["options"] = segnet::OptionValues(segmenter.options()).ToString();
     manifest["loop"] = {{"epochs", options.loop.epochs},
@@ -498,14 +545,20 @@ LearnedSegmenterTrainResult TrainLearnedSegmenter(const LearnedSegmenterTrainOpt
   return result;
 }
 
-SegmentFunction LoadSegmentFunction(const std::string& path) {
+SegmentFunction LoadSegmentFunction(const std::string& path, double merge_threshold) {
   if (IsLearnedSegmenterFile(path)) {
     auto segmenter = std::make_shared<LearnedSegmenter>(LearnedSegmenter::Load(path));
+    if (merge_threshold > 0.0) {
+      CAOA_CHECK_INPUT(merge_threshold < 1.0, "--merge-threshold", "must be in (0, 1)");
+      segmenter->mutable_options().merge_threshold = merge_threshold;
+    }
     return [segmenter](const std::string& scene_id, const TriangleMesh& scan,
                        const Segmentation* segments) {
       return segmenter->Segment(scene_id, scan, segments);
     };
   }
+  CAOA_CHECK_INPUT(merge_threshold <= 0.0, path,
+                   "--merge-threshold applies to the learned segmenter only");
   auto segmenter = std::make_shared<InstanceSegmenter>(InstanceSegmenter::Load(path));
   return [segmenter](const std::string& scene_id, const TriangleMesh& scan,
                      const Segmentation* segments) {
@@ -525,7 +578,7 @@ SegmentationMetrics EvaluateSegmentFunction(const SegmentFunction& segment,
   const int n = static_cast<int>(scans.size());
   std::vector<SceneTruth> truths(n);
   std::vector<std::vector<SegmentedInstance>> instances(n);
-  std::vector<double> seconds(n);
+  std::vector<double> seconds(n), cpu_seconds(n);
   Progress progress("segmenter evaluation", n);
   std::mutex mutex;
   ParallelFor(n, options.num_threads, [&](int k) {
@@ -533,8 +586,10 @@ SegmentationMetrics EvaluateSegmentFunction(const SegmentFunction& segment,
         JoinPaths(options.world_dir, "scans/" + scans[k].id_scan), scans[k].id_scan);
     truths[k] = MakeSceneTruth(scene, scans[k]);
     const Timer timer;
+    const std::clock_t cpu = std::clock();
     instances[k] = segment(scene.scene_id, scene.mesh,
                            options.use_over_segmentation ? SegmentsOf(scene) : nullptr);
+    cpu_seconds[k] = static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC;
     seconds[k] = timer.ElapsedSeconds();
     std::lock_guard<std::mutex> lock(mutex);
     progress.Advance();
@@ -545,6 +600,12 @@ SegmentationMetrics EvaluateSegmentFunction(const SegmentFunction& segment,
     double sum = 0.0;
     for (double s : seconds) sum += s;
     metrics.mean_seconds_per_scene = sum / n;
+    // Process CPU time is per scene only when scenes run one at a time.
+    if (options.num_threads == 1) {
+      double cpu = 0.0;
+      for (double c : cpu_seconds) cpu += c;
+      metrics.mean_cpu_seconds_per_scene = cpu / n;
+    }
     std::sort(seconds.begin(), seconds.end());
     metrics.median_seconds_per_scene = seconds[n / 2];
   }
@@ -597,7 +658,7 @@ SegmentationMetrics EvaluateSegmentFunctionOnScan(const SegmentFunction& segment
   const bool points = FileExists(JoinPaths(scan_dir, scene_id + "_vert_all.npy"));
   SceneTruth truth;
   std::vector<SegmentedInstance> instances;
-  double seconds = 0.0;
+  double seconds = 0.0, cpu = 0.0;
   if (points) {
     const ScanNetPointCloud cloud = ReadScanNetPoints(scan_dir, scene_id);
     truth = MakePointCloudTruth(cloud, annotation);
@@ -605,17 +666,22 @@ SegmentationMetrics EvaluateSegmentFunctionOnScan(const SegmentFunction& segment
     scan.vertices = cloud.positions;
     scan.vertex_colors = cloud.colors;
     const Timer timer;
+    const std::clock_t cpu0 = std::clock();
     instances = segment(scene_id, scan, nullptr);
+    cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     seconds = timer.ElapsedSeconds();
   } else {
     const ScanNetScene scene = ReadScanNetScene(scan_dir, scene_id);
     truth = MakeSceneTruth(scene, annotation);
     const Timer timer;
+    const std::clock_t cpu0 = std::clock();
     instances = segment(scene_id, scene.mesh, use_over_segmentation ? SegmentsOf(scene) : nullptr);
+    cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     seconds = timer.ElapsedSeconds();
   }
   SegmentationMetrics metrics = ScoreSegmentation({truth}, {instances}, iou_threshold);
   metrics.mean_seconds_per_scene = metrics.median_seconds_per_scene = seconds;
+  metrics.mean_cpu_seconds_per_scene = cpu;
   return metrics;
 }
 

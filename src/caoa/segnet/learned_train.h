@@ -29,7 +29,10 @@ struct LearnedSegmenterTrainOptions {
   double knn_share = 0.3;
   int max_pairs_per_scene = 192;  // Adjacent cluster pairs per sampled training state.
   double class_loss_weight = 0.5;
-  std::vector<double> thresholds = {0.3, 0.4, 0.5, 0.6, 0.7, 0.8};  // Tried on the held-out part.
+  // Weigh each class by 1 / sqrt(its instances in the training scenes) (chairs and "none"
+  // dominate the twin); false: all classes weigh 1.
+  bool balance_classes = true;
+  std::vector<double> thresholds = {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};  // Tried on the held-out part.
   LearnedSegmenterOptions segmenter;  // classes are set from the world's synsets.
   TrainLoopOptions loop;              // output_dir: segmenter.ckpt, segmenter_log.csv, learned.pt.
   int num_threads = 1;                // Scene reading in parallel.
@@ -58,7 +61,9 @@ using SegmentFunction = std::function<std::vector<SegmentedInstance>(
 
 // The learned segmenter or the rule one (by the file's content) as a SegmentFunction. The rule
 // segmenter ignores the faces and colours.
-SegmentFunction LoadSegmentFunction(const std::string& path);
+// `merge_threshold` > 0 replaces the learned segmenter's stored threshold (InputError for a rule
+// segmenter file).
+SegmentFunction LoadSegmentFunction(const std::string& path, double merge_threshold = 0.0);
 
 // Scores `segment` on the annotated scenes of a world (first_scene, max_scenes, iou_threshold
 // and use_over_segmentation of `options` apply; threads: scenes in parallel).

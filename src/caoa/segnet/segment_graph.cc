@@ -4,7 +4,6 @@
 #include <cmath>
 #include <map>
 
-#include "caoa/geometry/normals.h"
 #include "caoa/util/check.h"
 
 namespace caoa {
@@ -84,9 +83,7 @@ SegmentGraph BuildSegmentGraph(const std::string& scene_id, const TriangleMesh& 
   std::vector<std::pair<int, int>> graph_edges;
   Points normals;
   if (source == SegmentSource::kKnn) {
-    vertex_segment = SegmentPointCloud(scan.vertices, options.knn);
-    graph_edges = KnnEdges(scan.vertices, options.knn.neighbors, options.knn.max_edge_m);
-    normals = EstimateNormals(scan.vertices, options.knn.normal_neighbors);
+    vertex_segment = SegmentPointCloud(scan.vertices, options.knn, &graph_edges, &normals);
   } else {
     vertex_segment = source == SegmentSource::kFile
                          ? file_segments->seg_indices
