@@ -78,9 +78,10 @@ int RunTrainLearnedSegmenterImpl(int argc, char** argv) {
   train.loop.min_learning_rate = 1e-5;
   train.loop.num_threads = 1;
   std::string design = "learned", segments = "auto";
-  CLI::App app("Train the learned instance segmenter (learned merging of over-segments, "
-               "docs/segmenter.md) on a ScanNet-layout world (--design rules: the rule-based one)",
-               "caoa train segmenter");
+  CLI::App app(
+      "Train the learned instance segmenter (learned merging of over-segments, "
+      "docs/segmenter.md) on a ScanNet-layout world (--design rules: the rule-based one)",
+      "caoa train segmenter");
   app.add_option("--design", design, "learned (default) or rules");
   app.add_option("--train-world", train.world_dir,
                  "world folder with scans/ and s2c_completion/per_scene/ (e.g. out/twin_train)")
@@ -119,9 +120,10 @@ int RunTrainLearnedSegmenterImpl(int argc, char** argv) {
               result.train_scenes, result.holdout_scenes, result.train_seconds,
               result.read_seconds);
   for (const auto& [t, m] : result.threshold_metrics) {
-    std::printf("held out, merge threshold %.2f: AP@0.5 class-aware %.3f, agnostic %.3f, "
-                "recall %.3f\n",
-                t, m.ap_class, m.ap_agnostic, m.recall_at_threshold);
+    std::printf(
+        "held out, merge threshold %.2f: AP@0.5 class-aware %.3f, agnostic %.3f, "
+        "recall %.3f\n",
+        t, m.ap_class, m.ap_agnostic, m.recall_at_threshold);
   }
   std::printf("chosen merge threshold %.2f; model: %s\n", result.chosen_threshold,
               result.model_path.c_str());
@@ -191,9 +193,10 @@ int RunSegment(int argc, char** argv) {
 int RunEvalSegmenter(int argc, char** argv) {
   std::string model, output_json, scan, annotation;
   SegmenterEvalOptions eval;
-  CLI::App app("Score a segmenter model (learned or rules) on an annotated world or on one real "
-               "scan: instance AP, recall, category accuracy and confusions, time per scene",
-               "caoa eval-segmenter");
+  CLI::App app(
+      "Score a segmenter model (learned or rules) on an annotated world or on one real "
+      "scan: instance AP, recall, category accuracy and confusions, time per scene",
+      "caoa eval-segmenter");
   app.add_option("--segmenter", model,
                  "model: learned | rules (the shipped ones) or a file (default: shipped)");
   app.add_option("--world", eval.world_dir, "world folder with scans/ and s2c_completion/");

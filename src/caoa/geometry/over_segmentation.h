@@ -21,12 +21,12 @@ std::vector<int> SegmentMesh(const TriangleMesh& mesh, const std::vector<int>& v
                              double k_threshold, int min_vertices);
 
 struct PointSegmentationOptions {
-  int neighbors = 8;               // Edges to the k nearest points of each point ...
-  double max_edge_m = 0.06;        // ... no longer than this (gaps stay gaps).
-  int normal_neighbors = 16;       // Points of the PCA normal (geometry/normals.h).
-  double k_threshold = 0.01;       // As SegmentMesh (ScanNet's kThresh).
-  int min_vertices = 20;           // As SegmentMesh (ScanNet's segMinVerts).
-  void Check() const;              // Throws caoa::Error.
+  int neighbors = 8;          // Edges to the k nearest points of each point ...
+  double max_edge_m = 0.06;   // ... no longer than this (gaps stay gaps).
+  int normal_neighbors = 16;  // Points of the PCA normal (geometry/normals.h).
+  double k_threshold = 0.01;  // As SegmentMesh (ScanNet's kThresh).
+  int min_vertices = 20;      // As SegmentMesh (ScanNet's segMinVerts).
+  void Check() const;         // Throws caoa::Error.
 };
 
 // The same segmentation on a point cloud: the graph is the symmetric k-nearest-neighbour graph,

@@ -127,8 +127,7 @@ std::string ResolveSegmenterName(const std::string& name) {
   if (name != "" && name != "learned" && name != "rules") return name;
   if (name == "rules") return DefaultSegmenterPath();
   const std::string rules = FindSegmenterPath();
-  const std::string learned =
-      rules.empty() ? "" : JoinPaths(Dirname(rules), kLearnedSegmenterFile);
+  const std::string learned = rules.empty() ? "" : JoinPaths(Dirname(rules), kLearnedSegmenterFile);
   if (name == "learned") {
     CAOA_CHECK_INPUT(!learned.empty() && FileExists(learned), "shipped learned segmenter",
                      "not found beside the shipped rule segmenter ("

@@ -21,8 +21,7 @@ struct SegmenterNetImpl : torch::nn::Module {
   // points [B, N, kPointFeatures], descriptors [B, kClusterFeatures] -> [B, point_width].
   torch::Tensor Embed(const torch::Tensor& points, const torch::Tensor& descriptors);
   // Embeddings [P, W] of both sides and pair features [P, kPairFeatures] -> logits [P].
-  torch::Tensor Affinity(const torch::Tensor& a, const torch::Tensor& b,
-                         const torch::Tensor& pair);
+  torch::Tensor Affinity(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& pair);
   // Embeddings [B, W] -> class logits [B, C].
   torch::Tensor Classify(const torch::Tensor& embeddings);
   torch::nn::Sequential point_mlp{nullptr}, embed_mlp{nullptr}, affinity_mlp{nullptr},

@@ -49,8 +49,8 @@ std::vector<std::string> SplitClasses(const std::string& joined) {
 
 SegmenterNetImpl::SegmenterNetImpl(int point_width, int hidden_width, int num_classes) {
   point_mlp = register_module("point_mlp", Mlp({kPointFeatures, 64, point_width}, true));
-  embed_mlp = register_module("embed_mlp",
-                              Mlp({point_width + kClusterFeatures, point_width, point_width}, true));
+  embed_mlp = register_module(
+      "embed_mlp", Mlp({point_width + kClusterFeatures, point_width, point_width}, true));
   affinity_mlp = register_module(
       "affinity_mlp", Mlp({2 * point_width + kPairFeatures, hidden_width, hidden_width, 1}, false));
   class_mlp = register_module("class_mlp", Mlp({point_width, hidden_width, num_classes}, false));
@@ -146,8 +146,7 @@ void PairFeatures(const SegmentGraph& graph, const ClusterStats& a, const Cluste
   const Eigen::Vector3d ca = a.Centroid(), cb = b.Centroid();
   const Eigen::Vector3d delta = ca - cb;
   const Vector3f gap = (a.box.min - b.box.max).cwiseMax(b.box.min - a.box.max).cwiseMax(0.0f);
-  const double za0 = a.box.min.z(), za1 = a.box.max.z(), zb0 = b.box.min.z(),
-               zb1 = b.box.max.z();
+  const double za0 = a.box.min.z(), za1 = a.box.max.z(), zb0 = b.box.min.z(), zb1 = b.box.max.z();
   const double inter = std::max(0.0, std::min(za1, zb1) - std::max(za0, zb0));
   const double uni = std::max(za1, zb1) - std::min(za0, zb0);
   const double na = static_cast<double>(std::max<int64_t>(a.count, 1)),
@@ -225,9 +224,9 @@ void LearnedSegmenterOptions::Check() const {
   CAOA_CHECK_INPUT(point_width >= 4 && point_width <= 4096, "point_width", "must be in [4, 4096]");
   CAOA_CHECK_INPUT(hidden_width >= 4 && hidden_width <= 4096, "hidden_width",
                    "must be in [4, 4096]");
-  CAOA_CHECK_INPUT(classes.size() >= 2 && classes.front().empty() &&
-                       classes.back() == kStructureClass,
-                   "classes", "must be \"\" (none), the synsets, then \"structure\"");
+  CAOA_CHECK_INPUT(
+      classes.size() >= 2 && classes.front().empty() && classes.back() == kStructureClass,
+      "classes", "must be \"\" (none), the synsets, then \"structure\"");
   for (size_t k = 1; k + 1 < classes.size(); ++k) {
     CAOA_CHECK_INPUT(!classes[k].empty() && classes[k] != kStructureClass &&
                          classes[k].find(',') == std::string::npos,
@@ -334,8 +333,8 @@ std::vector<SegmentedInstance> LearnedSegmenter::SegmentGraphed(const SegmentGra
     }
     if (!fresh.empty()) {
       std::vector<int64_t> ia, ib;
-      torch::Tensor pair_features = torch::zeros({static_cast<int64_t>(fresh.size()),
-                                                  segnet::kPairFeatures});
+      torch::Tensor pair_features =
+          torch::zeros({static_cast<int64_t>(fresh.size()), segnet::kPairFeatures});
       float* pf = pair_features.data_ptr<float>();
       for (size_t k = 0; k < fresh.size(); ++k) {
         const auto [i, j] = fresh[k];
@@ -346,8 +345,7 @@ std::vector<SegmentedInstance> LearnedSegmenter::SegmentGraphed(const SegmentGra
       }
       const torch::Tensor prob =
           torch::sigmoid(net.Affinity(embeddings.index_select(0, torch::tensor(ia)),
-                                      embeddings.index_select(0, torch::tensor(ib)),
-                                      pair_features))
+                                      embeddings.index_select(0, torch::tensor(ib)), pair_features))
               .contiguous();
       const float* pr = prob.data_ptr<float>();
       for (size_t k = 0; k < fresh.size(); ++k) affinity[fresh[k]] = pr[k];

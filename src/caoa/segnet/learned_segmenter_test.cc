@@ -280,8 +280,8 @@ TEST_F(TinyWorldTest, PointCloudPathOnRealScene000001) {
   for (const TruthInstance& t : truth.instances) with_synset += !t.synset.empty();
   EXPECT_EQ(with_synset, static_cast<int>(ids.size()));
   EXPECT_LT(truth.instances.size(), 72u);
-  const SegmentationMetrics metrics = EvaluateSegmentFunctionOnScan(
-      LoadSegmentFunction(out_->File("learned.pt")), dir, annotation);
+  const SegmentationMetrics metrics =
+      EvaluateSegmentFunctionOnScan(LoadSegmentFunction(out_->File("learned.pt")), dir, annotation);
   EXPECT_EQ(metrics.scenes, 1);
   EXPECT_EQ(metrics.truth_instances, with_synset);
 }

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <array>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <map>
 #include <mutex>
 #include <set>
@@ -14,10 +14,10 @@
 #include "caoa/util/file.h"
 #include "caoa/util/logging.h"
 #include "caoa/util/manifest.h"
-#include "caoa/util/sha256.h"
 #include "caoa/util/parallel.h"
 #include "caoa/util/progress.h"
 #include "caoa/util/random.h"
+#include "caoa/util/sha256.h"
 #include "caoa/util/timer.h"
 
 namespace caoa {
@@ -34,7 +34,7 @@ struct TrainScene {
   std::map<int, int> group_class;
   std::vector<std::vector<int>> group_segments;  // Group -> its segments (groups >= 0 only).
   std::vector<std::vector<std::pair<int, int>>> adjacency;  // Segment -> (segment, contact).
-  SceneTruth truth;  // Held-out scenes only.
+  SceneTruth truth;                                         // Held-out scenes only.
 };
 
 std::vector<ScanAnnotation> WorldAnnotations(const std::string& world_dir, int first, int max) {
@@ -79,8 +79,8 @@ std::map<int, int> InstanceClasses(const ScanNetScene& scene, const SceneTruth& 
 TrainScene MakeTrainScene(const std::string& world_dir, const ScanAnnotation& annotation,
                           const SegmentGraphOptions& graph_options, bool keep_truth,
                           const std::map<std::string, int>& class_index, int structure_class) {
-  const ScanNetScene scene = ReadScanNetScene(JoinPaths(world_dir, "scans/" + annotation.id_scan),
-                                              annotation.id_scan);
+  const ScanNetScene scene =
+      ReadScanNetScene(JoinPaths(world_dir, "scans/" + annotation.id_scan), annotation.id_scan);
   TrainScene out;
   out.scene_id = annotation.id_scan;
   out.graph = BuildSegmentGraph(annotation.id_scan, scene.mesh, SegmentsOf(scene), graph_options);
@@ -124,7 +124,7 @@ TrainScene MakeTrainScene(const std::string& world_dir, const ScanAnnotation& an
 // instance), the adjacent pairs among them (label: same instance) and each cluster's class.
 struct TrainState {
   std::vector<Cluster> clusters;
-  std::vector<int> cluster_class;  // -1: unannotated (no class loss).
+  std::vector<int> cluster_class;         // -1: unannotated (no class loss).
   std::vector<std::array<int, 3>> pairs;  // (cluster, cluster, contact).
   std::vector<float> pair_label;
 };
@@ -261,8 +261,8 @@ StateLoss LossOfStates(segnet::SegmenterNetImpl& net, const std::vector<const Tr
     const torch::Tensor e = net.Embed(points, descriptors);
     if (!state.pairs.empty()) {
       std::vector<int64_t> ia, ib;
-      torch::Tensor pair = torch::zeros({static_cast<int64_t>(state.pairs.size()),
-                                         segnet::kPairFeatures});
+      torch::Tensor pair =
+          torch::zeros({static_cast<int64_t>(state.pairs.size()), segnet::kPairFeatures});
       float* pf = pair.data_ptr<float>();
       for (size_t p = 0; p < state.pairs.size(); ++p) {
         const auto& [a, b, contact] = state.pairs[p];
@@ -372,8 +372,8 @@ LearnedSegmenterTrainResult TrainLearnedSegmenter(const LearnedSegmenterTrainOpt
       // of the training scenes by the k-NN rule.
       Rng rng(DeriveSeed(options.loop.seed, "segmenter_knn", k));
       if (!holdout && rng.Bernoulli(options.knn_share)) graph.source = SegmentSource::kKnn;
-      scenes[k] = MakeTrainScene(options.world_dir, scans[k], graph, holdout, class_index,
-                                 structure_class);
+      scenes[k] =
+          MakeTrainScene(options.world_dir, scans[k], graph, holdout, class_index, structure_class);
       std::lock_guard<std::mutex> lock(mutex);
       progress.Advance();
     });
@@ -401,16 +401,17 @@ LearnedSegmenterTrainResult TrainLearnedSegmenter(const LearnedSegmenterTrainOpt
       ++occurring;
     }
   }
-  for (float& w : weights) w = occurring > 0 ? static_cast<float>(w * occurring / weight_sum) : 1.0f;
+  for (float& w : weights)
+    w = occurring > 0 ? static_cast<float>(w * occurring / weight_sum) : 1.0f;
   const torch::Tensor class_weights = options.balance_classes
                                           ? torch::tensor(weights)
                                           : torch::ones({static_cast<int64_t>(weights.size())});
 
   LearnedSegmenter segmenter(model_options, options.loop.seed);
   segnet::SegmenterNetImpl& net = *segmenter.impl().net;
-  torch::optim::AdamW optimizer(
-      net.parameters(),
-      torch::optim::AdamWOptions(options.loop.learning_rate).weight_decay(options.loop.weight_decay));
+  torch::optim::AdamW optimizer(net.parameters(),
+                                torch::optim::AdamWOptions(options.loop.learning_rate)
+                                    .weight_decay(options.loop.weight_decay));
   const size_t batch_size = options.loop.batch_size;
   const int points = model_options.points_per_cluster;
   TrainingHooks hooks;
@@ -463,8 +464,8 @@ LearnedSegmenterTrainResult TrainLearnedSegmenter(const LearnedSegmenterTrainOpt
       Rng rng(DeriveSeed(options.loop.seed, "segmenter_validation", k));
       const std::vector<TrainState> states = {
           SampleState(scenes[k], options.max_pairs_per_scene, &rng)};
-      const StateLoss l = LossOfStates(net, {&scenes[k]}, states, points,
-                                       options.class_loss_weight, class_weights);
+      const StateLoss l =
+          LossOfStates(net, {&scenes[k]}, states, points, options.class_loss_weight, class_weights);
       loss += l.loss.item<double>();
       pair += l.pair_loss;
       cls += l.class_loss;
@@ -472,12 +473,15 @@ LearnedSegmenterTrainResult TrainLearnedSegmenter(const LearnedSegmenterTrainOpt
     const double n = options.holdout_scenes;
     record->validation_loss = loss / n;
     const SegmentationMetrics m = score_holdout(model_options.merge_threshold);
-    record->metrics = {{"pair_loss", pair / n},     {"class_loss", cls / n},
-                       {"ap50_agnostic", m.ap_agnostic}, {"ap50_class", m.ap_class},
+    record->metrics = {{"pair_loss", pair / n},
+                       {"class_loss", cls / n},
+                       {"ap50_agnostic", m.ap_agnostic},
+                       {"ap50_class", m.ap_class},
                        {"recall50", m.recall_at_threshold}};
   };
-  const TrainingRun run = NamedTrainingRun(options.loop.output_dir, "segmenter",
-                                           kLearnedSegmenterKind, segnet::OptionValues(model_options));
+  const TrainingRun run =
+      NamedTrainingRun(options.loop.output_dir, "segmenter", kLearnedSegmenterKind,
+                       segnet::OptionValues(model_options));
   const Timer train_timer;
   result.history = RunTrainingLoop(options.loop, run, net, optimizer, hooks).history;
   result.train_seconds = train_timer.ElapsedSeconds();
@@ -489,8 +493,8 @@ LearnedSegmenterTrainResult TrainLearnedSegmenter(const LearnedSegmenterTrainOpt
     const SegmentationMetrics m = score_holdout(t);
     result.threshold_metrics.emplace_back(t, m);
     LOG(INFO) << "segmenter: held-out AP@0.5 at merge threshold " << t << ": class-aware "
-             << m.ap_class << ", agnostic " << m.ap_agnostic << ", recall "
-             << m.recall_at_threshold;
+              << m.ap_class << ", agnostic " << m.ap_agnostic << ", recall "
+              << m.recall_at_threshold;
     if (m.ap_class > best_ap || (m.ap_class == best_ap && m.ap_agnostic > best_agnostic)) {
       best_ap = m.ap_class;
       best_agnostic = m.ap_agnostic;

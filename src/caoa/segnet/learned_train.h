@@ -32,12 +32,13 @@ struct LearnedSegmenterTrainOptions {
   // Weigh each class by 1 / sqrt(its instances in the training scenes) (chairs and "none"
   // dominate the twin); false: all classes weigh 1.
   bool balance_classes = true;
-  std::vector<double> thresholds = {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};  // Tried on the held-out part.
-  LearnedSegmenterOptions segmenter;  // classes are set from the world's synsets.
-  TrainLoopOptions loop;              // output_dir: segmenter.ckpt, segmenter_log.csv, learned.pt.
-  int num_threads = 1;                // Scene reading in parallel.
-  std::string command;                // Recorded in <output_dir>/manifest.json.
-  void Check() const;                 // Throws InputError.
+  std::vector<double> thresholds = {0.3, 0.4, 0.5, 0.6,
+                                    0.7, 0.8, 0.9};  // Tried on the held-out part.
+  LearnedSegmenterOptions segmenter;                 // classes are set from the world's synsets.
+  TrainLoopOptions loop;  // output_dir: segmenter.ckpt, segmenter_log.csv, learned.pt.
+  int num_threads = 1;    // Scene reading in parallel.
+  std::string command;    // Recorded in <output_dir>/manifest.json.
+  void Check() const;     // Throws InputError.
 };
 
 struct LearnedSegmenterTrainResult {

@@ -66,8 +66,8 @@ SegmentGraph BuildSegmentGraph(const std::string& scene_id, const TriangleMesh& 
   const bool has_file = file_segments != nullptr && !file_segments->seg_indices.empty();
   if (has_file) {
     CAOA_CHECK_INPUT(file_segments->seg_indices.size() == n, scene_id,
-                     "the segmentation has " << file_segments->seg_indices.size()
-                                             << " entries for " << n << " vertices");
+                     "the segmentation has " << file_segments->seg_indices.size() << " entries for "
+                                             << n << " vertices");
   }
   SegmentSource source = options.source;
   if (source == SegmentSource::kAuto) {
@@ -85,10 +85,10 @@ SegmentGraph BuildSegmentGraph(const std::string& scene_id, const TriangleMesh& 
   if (source == SegmentSource::kKnn) {
     vertex_segment = SegmentPointCloud(scan.vertices, options.knn, &graph_edges, &normals);
   } else {
-    vertex_segment = source == SegmentSource::kFile
-                         ? file_segments->seg_indices
-                         : SegmentMesh(scan, {}, options.mesh_k_threshold,
-                                       options.mesh_min_vertices);
+    vertex_segment =
+        source == SegmentSource::kFile
+            ? file_segments->seg_indices
+            : SegmentMesh(scan, {}, options.mesh_k_threshold, options.mesh_min_vertices);
     graph_edges = MeshEdges(scan);
     normals = MeshVertexNormals(scan);
   }
