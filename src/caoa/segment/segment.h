@@ -246,6 +246,7 @@ struct SegmenterEvalOptions {
 //     (half of their vertices or more in one cluster), "missed:split" (in several) or
 //     "missed:lost" (in none).
 struct SegmentationMetrics {
+  double iou_threshold = 0.5;  // Of the matches below (ScoreSegmentation's argument).
   int scenes = 0;
   int truth_instances = 0;
   int clusters = 0;

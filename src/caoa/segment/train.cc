@@ -443,6 +443,7 @@ SegmentationMetrics ScoreSegmentation(const std::vector<SceneTruth>& truths,
   CAOA_CHECK_EQ(truths.size(), instances.size());
   CAOA_CHECK(iou_threshold > 0 && iou_threshold <= 1);
   SegmentationMetrics metrics;
+  metrics.iou_threshold = iou_threshold;
   metrics.scenes = static_cast<int>(truths.size());
   std::vector<std::vector<Overlap>> overlaps(truths.size());
   std::vector<RankedPrediction> ranked;
@@ -624,7 +625,8 @@ std::string SegmentationMetrics::ToJson() const {
                {"recall_at_threshold", recall_at_threshold},
                {"mean_seconds_per_scene", mean_seconds_per_scene},
                {"median_seconds_per_scene", median_seconds_per_scene},
-               {"mean_cpu_seconds_per_scene", mean_cpu_seconds_per_scene}};
+               {"mean_cpu_seconds_per_scene", mean_cpu_seconds_per_scene},
+               {"iou_threshold", iou_threshold}};
   Json classes = Json::object();
   for (const auto& [name, c] : per_class) {
     classes[name] = {{"truth", c.truth},
@@ -662,13 +664,13 @@ std::string SegmentationMetrics::Summary() const {
                 scenes, truth_instances, clusters, predictions);
   out << line;
   std::snprintf(line, sizeof(line),
-                "AP@0.5: class-agnostic %.3f, class-aware %.3f (mean of the benchmark classes)\n",
-                ap_agnostic, ap_class);
+                "AP@%.2g: class-agnostic %.3f, class-aware %.3f (mean of the benchmark classes)\n",
+                iou_threshold, ap_agnostic, ap_class);
   out << line;
   std::snprintf(line, sizeof(line),
-                "at IoU 0.5: precision %.3f, recall %.3f, mean IoU of the %d matched %.3f; "
+                "at IoU %.2g: precision %.3f, recall %.3f, mean IoU of the %d matched %.3f; "
                 "proposal recall %.3f\n",
-                precision_at_threshold, recall_at_threshold, matched, mean_iou_matched,
+                iou_threshold, precision_at_threshold, recall_at_threshold, matched, mean_iou_matched,
                 proposal_recall);
   out << line;
   std::snprintf(line, sizeof(line),
