@@ -12,3 +12,4 @@ caoa_add_benchmark(caoa_bench_align SOURCES bench_align.cc DEPS caoa_align caoa_
 caoa_add_benchmark(caoa_bench_capcm SOURCES bench_capcm.cc DEPS caoa_capcm)
 caoa_add_benchmark(caoa_bench_pipeline SOURCES bench_pipeline.cc DEPS caoa_pipeline caoa_sim)
 caoa_add_benchmark(caoa_bench_sparse SOURCES bench_sparse.cc DEPS caoa_sparse caoa_align caoa_io caoa_sim)
+caoa_add_benchmark(caoa_bench_sem SOURCES bench_sem.cc DEPS caoa_align caoa_io caoa_sim)

@@ -11,6 +11,6 @@ caoa_add_library(caoa_align
     sem_net.cc
     ocam_net.cc
     retrieval_net.cc
-  DEPS caoa_nn caoa_dataset caoa_eval)
+  DEPS caoa_nn caoa_sparse caoa_dataset caoa_eval)
 caoa_add_test(caoa_align_test SOURCES align_test.cc align_light_test.cc pool_weights_test.cc
               DEPS caoa_align caoa_sim)

@@ -7,6 +7,11 @@
 // `patch_size` neighbours; a shared MLP + max pool embeds each patch, an MLP of the patch centre
 // adds its position, `num_layers` self-attention blocks mix the tokens, max + mean pooling and a
 // linear layer with LayerNorm give the embedding, and an MLP head the class logits.
+//
+// Architecture kPtv3: the Point Transformer V3 encoder (nn/sparse/point_transformer_v3.h) on the
+// same normalised points (x, y, z as features, grid-quantised at ptv3.grid_size), its last stage's
+// voxels max + mean pooled, then the same projection, LayerNorm and head. Two configurations of
+// the same code: SemOptions::Ptv3Compact() and SemOptions::Ptv3Paper().
 #pragma once
 
 #include <cstdint>
@@ -18,6 +23,7 @@
 #include "caoa/geometry/types.h"
 #include "caoa/io/cad_library.h"
 #include "caoa/io/scan2cad.h"
+#include "caoa/nn/sparse/ptv3_options.h"
 #include "caoa/nn/training_log.h"
 
 namespace caoa {
@@ -27,16 +33,27 @@ enum class SemTask {
   kFourClass,  // None / 2-fold / 4-fold / infinite: cross-entropy (the paper's variant).
 };
 
+enum class SemArchitecture {
+  kTransformer,  // "transformer": the stand-in above (every SEM trained before PTv3).
+  kPtv3,         // "ptv3": Point Transformer V3.
+};
+const char* SemArchitectureName(SemArchitecture architecture);
+// Throws caoa::Error on an unknown name.
+SemArchitecture SemArchitectureFromName(const std::string& name);
+
 struct SemOptions {
   SemTask task = SemTask::kBinary;
-  int num_points = 1024;     // CAD points per input (resampled to this size).
-  int num_patches = 64;      // Tokens.
-  int patch_size = 16;       // Points per patch.
-  int embedding_dim = 128;   // Token width and the symmetry vector's size (paper: 128).
-  int num_layers = 3;        // Self-attention blocks.
+  SemArchitecture architecture = SemArchitecture::kTransformer;
+  int num_points = 1024;    // CAD points per input (resampled to this size).
+  int num_patches = 64;     // Tokens.
+  int patch_size = 16;      // Points per patch.
+  int embedding_dim = 128;  // Token width and the symmetry vector's size (paper: 128).
+  int num_layers = 3;       // Self-attention blocks.
   int num_heads = 4;
   int feedforward_dim = 256;
-  void Check() const;        // Throws caoa::Error.
+  // The encoder of kPtv3 (in_channels 3; num_patches .. feedforward_dim are then unused).
+  sparse::PointTransformerV3Options ptv3 = sparse::PointTransformerV3Options::Compact();
+  void Check() const;  // Throws caoa::Error.
   int NumClasses() const { return task == SemTask::kBinary ? 1 : 4; }
   // A network that trains in seconds on one core (tests and smoke runs).
   static SemOptions Tiny() {
@@ -50,6 +67,10 @@ struct SemOptions {
     options.feedforward_dim = 64;
     return options;
   }
+  // PTv3 SEM: the compact encoder (trains on 2 CPU cores) or the published one (paper), with the
+  // 128-d embedding.
+  static SemOptions Ptv3Compact();
+  static SemOptions Ptv3Paper();
 };
 
 // Class index of a label: binary 0 = none, 1 = symmetric; four-class 0..3 in enum order.
@@ -80,6 +101,11 @@ class SymmetryEncoder {
 
   const SemOptions& options() const;
   std::string Fingerprint() const;  // Digest of the weights (embedding cache tag).
+  int64_t ParameterCount() const;
+  // Multiply-adds per object of embedding `cad_points` in one batch (encoder, pooling and the
+  // projection; the head is not counted): PTv3's counted in its forward over these inputs (the
+  // voxels vary with the shape), the stand-in's from its fixed token sizes.
+  double MultiplyAddsPerObject(const std::vector<Points>& cad_points) const;
 
   struct Impl;
   Impl& impl() const { return *impl_; }
@@ -89,7 +115,7 @@ class SymmetryEncoder {
 };
 
 struct SemExample {
-  std::string key;  // CadModel::Key().
+  std::string key;    // CadModel::Key().
   Points cad_points;  // Canonical CAD frame; any size >= SemOptions::patch_size.
   Symmetry symmetry = Symmetry::kNone;
 };
@@ -127,14 +153,13 @@ struct SemTrainResult {
 };
 // Checkpoint, CSV and PNG under loop.output_dir with the name "sem".
 SemTrainResult TrainSem(const std::vector<SemExample>& train,
-                        const std::vector<SemExample>& validation,
-                        const SemTrainOptions& options);
+                        const std::vector<SemExample>& validation, const SemTrainOptions& options);
 
 // Embeddings of library models keyed by CadModel::Key(). When `path` is not empty and holds a
 // cache written by the same weights, it is reused; models missing from it are embedded (points
 // from MakeSemExamples with `seed`) and the file is rewritten.
 EmbeddingCache BuildSemEmbeddingCache(const SymmetryEncoder& encoder,
-                                      const std::vector<CadModel>& models,
-                                      const std::string& path, uint64_t seed = 7);
+                                      const std::vector<CadModel>& models, const std::string& path,
+                                      uint64_t seed = 7);
 
 }  // namespace caoa

@@ -7,6 +7,7 @@
 #include "caoa/align/sem.h"
 #include "caoa/align/torch_ops.h"
 #include "caoa/nn/checkpoint.h"
+#include "caoa/nn/sparse/point_transformer_v3.h"
 #include "caoa/nn/train_loop.h"
 #include "caoa/util/check.h"
 #include "caoa/util/file.h"
@@ -29,6 +30,24 @@ NetworkOptionValues SemOptionValues(const SemOptions& o) {
                  {"num_layers", o.num_layers},
                  {"num_heads", o.num_heads},
                  {"feedforward_dim", o.feedforward_dim}};
+  // The stand-in's files keep exactly their former options (so that its checkpoints resume and
+  // its weights load unchanged); a missing "architecture" reads as the stand-in.
+  if (o.architecture == SemArchitecture::kPtv3) {
+    const sparse::PointTransformerV3Options& p = o.ptv3;
+    values.strings = {{"architecture", SemArchitectureName(o.architecture)},
+                      {"ptv3_channels", sparse::JoinInts(p.channels)},
+                      {"ptv3_depths", sparse::JoinInts(p.depths)},
+                      {"ptv3_num_heads", sparse::JoinInts(p.num_heads)},
+                      {"ptv3_patch_sizes", sparse::JoinInts(p.patch_sizes)},
+                      {"ptv3_orders", sparse::JoinOrders(p.orders)},
+                      {"ptv3_pool_reduce", p.pool_reduce}};
+    values.ints["ptv3_stem_kernel"] = p.stem_kernel;
+    values.ints["ptv3_cpe_kernel"] = p.cpe_kernel;
+    values.ints["ptv3_shuffle_orders"] = p.shuffle_orders ? 1 : 0;
+    values.doubles = {{"ptv3_grid_size", p.grid_size},
+                      {"ptv3_mlp_ratio", p.mlp_ratio},
+                      {"ptv3_drop_path", p.drop_path}};
+  }
   return values;
 }
 
@@ -42,6 +61,36 @@ SemOptions SemOptionsFromValues(const NetworkOptionValues& v, const std::string&
   o.num_layers = static_cast<int>(v.Int("num_layers", path));
   o.num_heads = static_cast<int>(v.Int("num_heads", path));
   o.feedforward_dim = static_cast<int>(v.Int("feedforward_dim", path));
+  if (v.strings.count("architecture") > 0) {
+    try {
+      o.architecture = SemArchitectureFromName(v.String("architecture", path));
+    } catch (const Error& e) {
+      throw InputError(path, e.what());
+    }
+  }
+  if (o.architecture == SemArchitecture::kPtv3) {
+    sparse::PointTransformerV3Options& p = o.ptv3;
+    try {
+      p.channels = sparse::ParseInts(v.String("ptv3_channels", path));
+      p.depths = sparse::ParseInts(v.String("ptv3_depths", path));
+      p.num_heads = sparse::ParseInts(v.String("ptv3_num_heads", path));
+      p.patch_sizes = sparse::ParseInts(v.String("ptv3_patch_sizes", path));
+      p.orders = sparse::ParseOrders(v.String("ptv3_orders", path));
+      p.pool_reduce = v.String("ptv3_pool_reduce", path);
+      p.stem_kernel = static_cast<int>(v.Int("ptv3_stem_kernel", path));
+      p.cpe_kernel = static_cast<int>(v.Int("ptv3_cpe_kernel", path));
+      p.shuffle_orders = v.Int("ptv3_shuffle_orders", path) != 0;
+      p.grid_size = v.Double("ptv3_grid_size", path);
+      p.mlp_ratio = v.Double("ptv3_mlp_ratio", path);
+      p.drop_path = v.Double("ptv3_drop_path", path);
+      o.Check();
+    } catch (const InputError&) {
+      throw;
+    } catch (const Error& e) {
+      throw InputError(path, std::string("SEM PTv3 options: ") + e.what());
+    }
+    return o;
+  }
   o.Check();
   return o;
 }
@@ -56,6 +105,16 @@ torch::nn::Sequential Mlp(int in, int hidden, int out) {
 struct SemNetImpl : torch::nn::Module {
   explicit SemNetImpl(const SemOptions& options) : options(options) {
     const int width = options.embedding_dim;
+    if (options.architecture == SemArchitecture::kPtv3) {
+      sparse::PointTransformerV3Options encoder_options = options.ptv3;
+      encoder_options.in_channels = 3;
+      backbone = register_module("backbone", sparse::PointTransformerV3(encoder_options));
+      projection = register_module("projection",
+                                   torch::nn::Linear(2 * encoder_options.channels.back(), width));
+      norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({width})));
+      head = register_module("head", Mlp(width, 64, options.NumClasses()));
+      return;
+    }
     patch_mlp = register_module("patch_mlp", Mlp(3, 64, width));
     position_mlp = register_module("position_mlp", Mlp(3, 64, width));
     auto layer = torch::nn::TransformerEncoderLayer(
@@ -80,6 +139,15 @@ struct SemNetImpl : torch::nn::Module {
     return norm->forward(projection->forward(pooled));
   }
 
+  // PTv3: points [P, 3] of every input (normalised frame), batch [P] -> embedding [B, E].
+  torch::Tensor EmbedPoints(const torch::Tensor& points, const torch::Tensor& batch,
+                            uint64_t order_seed) {
+    const sparse::SparseTensor x = backbone->forward(points, batch, 2.0 * points, order_seed);
+    const torch::Tensor pooled =
+        torch::cat({sparse::GlobalMaxPool(x), sparse::GlobalAvgPool(x)}, /*dim=*/1);
+    return norm->forward(projection->forward(pooled));
+  }
+
   torch::Tensor Logits(const torch::Tensor& embedding) { return head->forward(embedding); }
 
   SemOptions options;
@@ -87,6 +155,7 @@ struct SemNetImpl : torch::nn::Module {
   torch::nn::TransformerEncoder encoder{nullptr};
   torch::nn::Linear projection{nullptr};
   torch::nn::LayerNorm norm{nullptr};
+  sparse::PointTransformerV3 backbone{nullptr};
 };
 TORCH_MODULE(SemNet);
 
@@ -121,6 +190,33 @@ struct SymmetryEncoder::Impl {
     const torch::Tensor radius = std::get<0>(local.norm(2, -1).max(-1)).mean(-1).clamp_min(1e-6);
     return {2.0 * centers, local / radius.view({b, 1, 1, 1})};
   }
+
+  // The embeddings [B, E] of a batch of point sets, either architecture; `order_seed` picks
+  // PTv3's shuffled serialisation orders (0 at inference: deterministic embeddings).
+  torch::Tensor EmbedSets(const std::vector<Points>& sets, const std::vector<uint64_t>& seeds,
+                          double jitter, uint64_t order_seed) {
+    const SemOptions& o = net->options;
+    if (o.architecture == SemArchitecture::kTransformer) {
+      const auto [centers, local] = Prepare(sets, seeds, jitter);
+      return net->Embed(centers, local);
+    }
+    const int64_t b = static_cast<int64_t>(sets.size());
+    torch::Tensor points = torch::empty({b * o.num_points, 3});
+    float* out = points.data_ptr<float>();
+    for (int64_t i = 0; i < b; ++i) {
+      CAOA_CHECK(!sets[i].empty()) << "SEM input without points";
+      Points p = NormalizeToUnitBox(ResamplePoints(sets[i], o.num_points, seeds[i]));
+      Rng rng(MixBits(seeds[i]));
+      for (const Vector3f& v : p) {
+        for (int d = 0; d < 3; ++d) {
+          *out++ = v[d] + (jitter > 0.0 ? static_cast<float>(rng.Normal(0, jitter)) : 0.0f);
+        }
+      }
+    }
+    const torch::Tensor batch =
+        torch::arange(b, torch::kInt64).repeat_interleave(static_cast<int64_t>(o.num_points));
+    return net->EmbedPoints(points, batch, order_seed);
+  }
 };
 
 void SemOptions::Check() const {
@@ -129,6 +225,32 @@ void SemOptions::Check() const {
   CAOA_CHECK(embedding_dim >= 8 && num_heads >= 1 && embedding_dim % num_heads == 0)
       << "SEM embedding " << embedding_dim << " with " << num_heads << " heads";
   CAOA_CHECK(num_layers >= 1 && feedforward_dim >= 1) << "SEM layers";
+  if (architecture == SemArchitecture::kPtv3) ptv3.Check();
+}
+
+const char* SemArchitectureName(SemArchitecture architecture) {
+  return architecture == SemArchitecture::kPtv3 ? "ptv3" : "transformer";
+}
+
+SemArchitecture SemArchitectureFromName(const std::string& name) {
+  if (name == "ptv3") return SemArchitecture::kPtv3;
+  CAOA_CHECK(name == "transformer")
+      << "unknown SEM architecture '" << name << "' (transformer or ptv3)";
+  return SemArchitecture::kTransformer;
+}
+
+SemOptions SemOptions::Ptv3Compact() {
+  SemOptions o;
+  o.architecture = SemArchitecture::kPtv3;
+  o.ptv3 = sparse::PointTransformerV3Options::Compact();
+  return o;
+}
+
+SemOptions SemOptions::Ptv3Paper() {
+  SemOptions o;
+  o.architecture = SemArchitecture::kPtv3;
+  o.ptv3 = sparse::PointTransformerV3Options::Paper();
+  return o;
 }
 
 int SemClassOf(Symmetry symmetry, SemTask task) {
@@ -164,14 +286,37 @@ const SemOptions& SymmetryEncoder::options() const { return impl_->net->options;
 
 std::string SymmetryEncoder::Fingerprint() const { return ModuleFingerprint(*impl_->net); }
 
+int64_t SymmetryEncoder::ParameterCount() const {
+  int64_t count = 0;
+  for (const torch::Tensor& p : impl_->net->parameters()) count += p.numel();
+  return count;
+}
+
+double SymmetryEncoder::MultiplyAddsPerObject(const std::vector<Points>& cad_points) const {
+  const SemOptions& o = options();
+  const double e = o.embedding_dim;
+  if (o.architecture == SemArchitecture::kTransformer) {
+    const double g = o.num_patches, k = o.patch_size, f = o.feedforward_dim;
+    const double mlps = g * k * (3 * 64 + 64 * e) + g * (3 * 64 + 64 * e);
+    // Per layer: q, k, v and output projections, scores and weighted sums, feed-forward.
+    const double layer = 4 * g * e * e + 2 * g * g * e + 2 * g * e * f;
+    return mlps + o.num_layers * layer + 2 * e * e;
+  }
+  if (cad_points.empty()) return 0.0;
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
+  impl_->EmbedSets(cad_points, std::vector<uint64_t>(cad_points.size(), 1), 0.0, 0);
+  const double backbone = static_cast<double>(impl_->net->backbone->last_multiply_adds());
+  return backbone / cad_points.size() + 2.0 * o.ptv3.channels.back() * e;
+}
+
 std::vector<std::vector<float>> SymmetryEncoder::EmbedBatch(
     const std::vector<Points>& cad_points) const {
   if (cad_points.empty()) return {};
   torch::NoGradGuard no_grad;
   impl_->net->eval();
   const std::vector<uint64_t> seeds(cad_points.size(), 1);  // Deterministic inference.
-  const auto [centers, local] = impl_->Prepare(cad_points, seeds, 0.0);
-  const torch::Tensor embedding = impl_->net->Embed(centers, local).contiguous();
+  const torch::Tensor embedding = impl_->EmbedSets(cad_points, seeds, 0.0, 0).contiguous();
   std::vector<std::vector<float>> out;
   const int64_t width = embedding.size(1);
   for (int64_t i = 0; i < embedding.size(0); ++i) {
@@ -188,8 +333,7 @@ std::vector<float> SymmetryEncoder::Embed(const Points& cad_points) const {
 SymmetryPrediction SymmetryEncoder::Classify(const Points& cad_points) const {
   torch::NoGradGuard no_grad;
   impl_->net->eval();
-  const auto [centers, local] = impl_->Prepare({cad_points}, {1}, 0.0);
-  const torch::Tensor logits = impl_->net->Logits(impl_->net->Embed(centers, local))[0];
+  const torch::Tensor logits = impl_->net->Logits(impl_->EmbedSets({cad_points}, {1}, 0.0, 0))[0];
   SymmetryPrediction prediction;
   if (options().task == SemTask::kBinary) {
     const float p = torch::sigmoid(logits)[0].item<float>();
@@ -285,8 +429,8 @@ double EvaluateInto(SymmetryEncoder::Impl& impl, const std::vector<SemExample>& 
       batch.push_back(&examples[i]);
       sets.push_back(examples[i].cad_points);
     }
-    const auto [centers, local] = impl.Prepare(sets, std::vector<uint64_t>(sets.size(), 1), 0.0);
-    const torch::Tensor logits = impl.net->Logits(impl.net->Embed(centers, local));
+    const torch::Tensor logits =
+        impl.net->Logits(impl.EmbedSets(sets, std::vector<uint64_t>(sets.size(), 1), 0.0, 0));
     const torch::Tensor targets = SemTargets(batch, task);
     loss_sum += SemLoss(logits, targets, task).item<double>() * batch.size();
     const torch::Tensor predicted =
@@ -345,9 +489,13 @@ SemTrainResult TrainSem(const std::vector<SemExample>& train,
       }
       optimizer.zero_grad();
       if (!batch.empty()) {
-        const auto [centers, local] = impl.Prepare(sets, seeds, options.augment ? 0.002 : 0.0);
-        const torch::Tensor loss = SemLoss(impl.net->Logits(impl.net->Embed(centers, local)),
-                                           SemTargets(batch, task), task);
+        // PTv3's serialisation orders are shuffled afresh every step (seeded).
+        const uint64_t order_seed =
+            DeriveSeed(options.loop.seed, "sem_orders", epoch * 1000003ull + shard.local_begin);
+        const torch::Tensor embedding =
+            impl.EmbedSets(sets, seeds, options.augment ? 0.002 : 0.0, order_seed);
+        const torch::Tensor loss =
+            SemLoss(impl.net->Logits(embedding), SemTargets(batch, task), task);
         loss.backward();
         loss_sum += loss.item<double>() * batch.size();
         progress->Advance(1, StrCat("loss ", loss.item<double>()));

@@ -66,7 +66,18 @@ int RunTrainSem(int argc, char** argv) {
   AddDataOptions(&app, &options.data, false);
   AddLoopOptions(&app, &options.train.loop);
   app.add_flag("--four-class", four_class, "none / 2 / 4 / inf classes instead of binary");
+  std::string architecture = "transformer", configuration = "compact";
+  app.add_option("--architecture", architecture,
+                 "transformer (the stand-in) or ptv3 (Point Transformer V3)")
+      ->check(CLI::IsMember({"transformer", "ptv3"}));
+  app.add_option("--configuration", configuration,
+                 "ptv3 only: compact (trains on 2 CPU cores) or paper (the published encoder)")
+      ->check(CLI::IsMember({"compact", "paper"}));
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (architecture == "ptv3") {
+    options.train.model =
+        configuration == "paper" ? SemOptions::Ptv3Paper() : SemOptions::Ptv3Compact();
+  }
   if (four_class) options.train.model.task = SemTask::kFourClass;
   const SemTrainJobResult result = RunSemTrainJob(options);
   if (!options.train.loop.distributed.is_main()) return ReportOtherRank(options.train.loop);

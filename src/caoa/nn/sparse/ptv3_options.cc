@@ -12,10 +12,10 @@ PointTransformerV3Options PointTransformerV3Options::Paper() { return PointTrans
 
 PointTransformerV3Options PointTransformerV3Options::Compact() {
   PointTransformerV3Options o;
-  o.grid_size = 0.03;
+  o.grid_size = 0.04;
   o.stem_kernel = 3;
   o.channels = {32, 64, 128};
-  o.depths = {1, 1, 2};
+  o.depths = {1, 1, 1};
   o.num_heads = {2, 4, 8};
   o.patch_sizes = {128, 128, 128};
   o.drop_path = 0.0;

@@ -40,8 +40,8 @@ struct PointTransformerV3Options {
 
   // The published encoder (PTv3's ScanNet configuration without the decoder).
   static PointTransformerV3Options Paper();
-  // What trains on 2 CPU cores: three stages (32, 64, 128) of (1, 1, 2) blocks, patches of 128,
-  // a 0.03 grid and a k3 stem, no stochastic depth.
+  // What trains on 2 CPU cores: three stages (32, 64, 128) of one block each, patches of 128,
+  // a 0.04 grid and a k3 stem, no stochastic depth.
   static PointTransformerV3Options Compact();
   int num_stages() const { return static_cast<int>(channels.size()); }
   void Check() const;  // Throws caoa::Error.
