@@ -14,3 +14,4 @@ caoa_add_library(caoa_align
   DEPS caoa_nn caoa_sparse caoa_dataset caoa_eval)
 caoa_add_test(caoa_align_test SOURCES align_test.cc align_light_test.cc pool_weights_test.cc
               DEPS caoa_align caoa_sim)
+caoa_add_test(caoa_sem_ptv3_test SOURCES sem_ptv3_test.cc DEPS caoa_align caoa_sim)
