@@ -3,11 +3,13 @@
 // does once per library model), 1,024 points each.
 //   CAOA_POOL=/path/to/out/real/pool CAOA_THREADS=1 ./build/benchmarks/caoa_bench_sem
 // Without CAOA_POOL the objects are procedural CAD models (sim/). Counters: parameters,
-// multiply-adds per object (MMAC), ms per object, GFLOP/s achieved (2 flops per multiply-add).
+// multiply-adds per object (MMAC), wall and CPU ms per object, GFLOP/s achieved per CPU second
+// (2 flops per multiply-add).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -62,20 +64,31 @@ void Run(benchmark::State& state, const SemOptions& options) {
   const SymmetryEncoder encoder(options, 1);
   const std::vector<Points>& objects = Objects();
   encoder.EmbedBatch(objects);  // Warm-up.
-  double seconds = 0.0;
+  // CPU seconds of this thread (with one LibTorch thread every operator runs on it): on a
+  // machine shared with other jobs the wall time also counts the waits for a core.
+  const auto thread_seconds = [] {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+  };
+  double seconds = 0.0, cpu_seconds = 0.0;
   int64_t batches = 0;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = thread_seconds();
     benchmark::DoNotOptimize(encoder.EmbedBatch(objects));
+    cpu_seconds += thread_seconds() - cpu_start;
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ++batches;
   }
   const double macs = encoder.MultiplyAddsPerObject(objects);
   const double ms = 1e3 * seconds / (batches * objects.size());
+  const double cpu_ms = 1e3 * cpu_seconds / (batches * objects.size());
   state.counters["params"] = static_cast<double>(encoder.ParameterCount());
   state.counters["MMAC"] = macs / 1e6;
   state.counters["ms_per_object"] = ms;
-  state.counters["GFLOPs"] = 2 * macs / (ms * 1e6);
+  state.counters["cpu_ms_per_object"] = cpu_ms;
+  state.counters["GFLOPs_cpu"] = 2 * macs / (cpu_ms * 1e6);
 }
 
 BENCHMARK_CAPTURE(Run, standin, SemOptions())->Unit(benchmark::kMillisecond)->MinTime(2.0);

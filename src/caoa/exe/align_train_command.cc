@@ -152,6 +152,23 @@ int RunEvalPose(int argc, char** argv) {
   return 0;
 }
 
+int RunEvalSem(int argc, char** argv) {
+  SemEvalJobOptions options;
+  CLI::App app(
+      "Accuracy and F1 of SEM weights (stand-in or PTv3) on the CAD library's labelled held-out "
+      "(val / test) models, the examples `caoa train sem` validates on",
+      "caoa eval-sem");
+  AddDataOptions(&app, &options.data, false);
+  app.add_option("--weights", options.weights, "SEM weights or checkpoint")->required();
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  const SemEvalJobResult result = RunSemEvalJob(options);
+  std::printf("%s", result.labels.c_str());
+  std::printf("SEM (%s) on %d held-out models: accuracy %.2f%%, F1 %.2f%%\n",
+              result.architecture.c_str(), result.metrics.count, 100 * result.metrics.accuracy,
+              100 * result.metrics.f1);
+  return 0;
+}
+
 int RunEvalRetrieval(int argc, char** argv) {
   RetrievalEvalJobOptions options;
   CLI::App app(

@@ -10,6 +10,8 @@ int RunTrainSem(int argc, char** argv);
 int RunTrainOcam(int argc, char** argv);
 int RunTrainRetrieval(int argc, char** argv);
 int RunEvalPose(int argc, char** argv);
+// `caoa eval-sem`: accuracy / F1 of SEM weights on the library's labelled held-out models.
+int RunEvalSem(int argc, char** argv);
 // `caoa eval-retrieval`: top-1 / top-5 retrieval of held-out dataset objects (RunRetrievalEvalJob).
 int RunEvalRetrieval(int argc, char** argv);
 

@@ -144,6 +144,7 @@ const std::vector<Command>& AllCommands() {
       {"export-weights", "Weights of a SEM / OCAM / retrieval checkpoint for a models folder",
        RunExportWeights},
       {"eval-pose", "Pose error distributions of OCAM on a completion dataset", RunEvalPose},
+      {"eval-sem", "SEM accuracy / F1 on the CAD library's held-out models", RunEvalSem},
       {"eval-retrieval", "Top-1 / top-5 CAD retrieval of held-out objects (whole / category)",
        RunEvalRetrieval},
       {"weights-info", "Kind, options, epoch and fingerprint of weights / checkpoint files",

@@ -223,6 +223,26 @@ SemTrainJobResult RunSemTrainJob(SemTrainJobOptions options) {
   return result;
 }
 
+void SemEvalJobOptions::Check() const {
+  data.Check();
+  CAOA_CHECK_INPUT(FileExists(weights), weights, "SEM weights not found");
+}
+
+SemEvalJobResult RunSemEvalJob(const SemEvalJobOptions& options) {
+  options.Check();
+  SemEvalJobResult result;
+  const SymmetryEncoder encoder = SymmetryEncoder::Load(options.weights);
+  result.architecture = SemArchitectureName(encoder.options().architecture);
+  std::vector<CadModel> heldout;
+  for (const CadModel& model : LoadLibrary(options.data, &result.labels)) {
+    if (model.labelled && model.split != "train") heldout.push_back(model);
+  }
+  CAOA_CHECK_INPUT(!heldout.empty(), options.data.library,
+                   "no labelled held-out (val / test) model to evaluate SEM on");
+  result.metrics = EvaluateSem(encoder, MakeSemExamples(heldout, options.data.cad_points, 1));
+  return result;
+}
+
 OcamTrainJobResult RunOcamTrainJob(OcamTrainJobOptions options) {
   const AlignDataOptions& data = options.data;
   PrepareTraining(data, "ocam", &options.train.loop);

@@ -55,6 +55,22 @@ struct SemTrainJobResult {
 };
 SemTrainJobResult RunSemTrainJob(SemTrainJobOptions options);
 
+// SEM weights of either architecture scored on the library's labelled held-out models (val and
+// test), with the examples TrainSem validates on (data.cad_points surface samples, seed 1): the
+// numbers of `caoa train sem` for any weights, so that SEMs trained elsewhere compare on the
+// same labels. Throws InputError when the library has no labelled held-out model.
+struct SemEvalJobOptions {
+  AlignDataOptions data;
+  std::string weights;  // SEM weights or checkpoint.
+  void Check() const;   // Throws InputError.
+};
+struct SemEvalJobResult {
+  ClassificationMetrics metrics;
+  std::string architecture;  // SemArchitectureName of the weights.
+  std::string labels;        // CadLabelReport::Summary() with data.labels, else "".
+};
+SemEvalJobResult RunSemEvalJob(const SemEvalJobOptions& options);
+
 // OCAM on the dataset's train split, validated on its test split; with data.sem_checkpoint the
 // SEM vectors come from that encoder (cached next to it) and the model uses them.
 struct OcamTrainJobOptions {

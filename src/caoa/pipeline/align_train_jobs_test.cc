@@ -97,6 +97,18 @@ TEST_F(AlignTrainJobsTest, SemJobValidatesOnTheTestModelsAndCachesEveryModel) {
   EXPECT_EQ(EmbeddingCache::Load(sem_->embedding_cache).size(), entries.size());
   EXPECT_TRUE(FileExists(dir_->File("sem/sem.ckpt")));
   EXPECT_TRUE(FileExists(dir_->File("sem/sem_curve.png")));
+  // `caoa eval-sem` on the trained weights gives the training's own validation.
+  SemEvalJobOptions eval;
+  eval.data = Data();
+  eval.data.dataset_dir.clear();
+  eval.weights = dir_->File("sem/sem.ckpt");
+  const SemEvalJobResult scored = RunSemEvalJob(eval);
+  EXPECT_EQ(scored.architecture, "transformer");
+  EXPECT_EQ(scored.metrics.count, sem_->validation.count);
+  EXPECT_DOUBLE_EQ(scored.metrics.accuracy, sem_->validation.accuracy);
+  EXPECT_DOUBLE_EQ(scored.metrics.f1, sem_->validation.f1);
+  eval.weights = dir_->File("sem/missing.ckpt");
+  EXPECT_THROW(RunSemEvalJob(eval), InputError);
 }
 
 TEST_F(AlignTrainJobsTest, OcamJobWithSemThenPoseEvalOfItsCheckpoint) {
