@@ -15,3 +15,4 @@ caoa_add_library(caoa_align
 caoa_add_test(caoa_align_test SOURCES align_test.cc align_light_test.cc pool_weights_test.cc
               ocam_sparse_test.cc
               DEPS caoa_align caoa_sim)
+caoa_add_test(caoa_sem_ptv3_test SOURCES sem_ptv3_test.cc DEPS caoa_align caoa_sim)

@@ -68,7 +68,18 @@ int RunTrainSem(int argc, char** argv) {
   AddDataOptions(&app, &options.data, false);
   AddLoopOptions(&app, &options.train.loop);
   app.add_flag("--four-class", four_class, "none / 2 / 4 / inf classes instead of binary");
+  std::string architecture = "transformer", configuration = "compact";
+  app.add_option("--architecture", architecture,
+                 "transformer (the stand-in) or ptv3 (Point Transformer V3)")
+      ->check(CLI::IsMember({"transformer", "ptv3"}));
+  app.add_option("--configuration", configuration,
+                 "ptv3 only: compact (trains on 2 CPU cores) or paper (the published encoder)")
+      ->check(CLI::IsMember({"compact", "paper"}));
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  if (architecture == "ptv3") {
+    options.train.model =
+        configuration == "paper" ? SemOptions::Ptv3Paper() : SemOptions::Ptv3Compact();
+  }
   if (four_class) options.train.model.task = SemTask::kFourClass;
   const SemTrainJobResult result = RunSemTrainJob(options);
   if (!options.train.loop.distributed.is_main()) return ReportOtherRank(options.train.loop);
@@ -149,6 +160,23 @@ int RunEvalPose(int argc, char** argv) {
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   const PoseErrorSummary summary = RunPoseEvalJob(options);
   std::printf("%s\n", summary.ToString().c_str());
+  return 0;
+}
+
+int RunEvalSem(int argc, char** argv) {
+  SemEvalJobOptions options;
+  CLI::App app(
+      "Accuracy and F1 of SEM weights (stand-in or PTv3) on the CAD library's labelled held-out "
+      "(val / test) models, the examples `caoa train sem` validates on",
+      "caoa eval-sem");
+  AddDataOptions(&app, &options.data, false);
+  app.add_option("--weights", options.weights, "SEM weights or checkpoint")->required();
+  if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
+  const SemEvalJobResult result = RunSemEvalJob(options);
+  std::printf("%s", result.labels.c_str());
+  std::printf("SEM (%s) on %d held-out models: accuracy %.2f%%, F1 %.2f%%\n",
+              result.architecture.c_str(), result.metrics.count, 100 * result.metrics.accuracy,
+              100 * result.metrics.f1);
   return 0;
 }
 
