@@ -198,7 +198,6 @@ int RunEvalBoxes(int argc, char** argv) {
 int RunBenchmarkScan(int argc, char** argv) {
   ScanBenchmarkOptions options;
   options.models_dir = FindModelsDir();
-  options.segmenter = FindSegmenterPath();
   std::string masks = "gt", method = "caoa", cache_dir;
   bool no_refine = false, no_count_assignment = false, quiet = false;
   CLI::App app(
@@ -215,7 +214,9 @@ int RunBenchmarkScan(int argc, char** argv) {
                  "retrieve only the scan's counted models (cad_appearances.json, "
                  "full_annotations.json or a folder of S2C files); default: open retrieval");
   app.add_option("--masks", masks, "gt (the aggregation) | segmenter (the built-in one)");
-  app.add_option("--segmenter", options.segmenter, "--masks segmenter: the model");
+  app.add_option("--segmenter", options.segmenter,
+                 "--masks segmenter: learned | rules | a model file (default: the shipped learned "
+                 "model)");
   app.add_option("--method", method, "caoa | fpfh | shot (the classical baselines)");
   app.add_option("--models", options.models_dir, "weights folder (default: the shipped models)");
   app.add_option("--out", options.out_dir, "output folder")->required();
@@ -233,8 +234,8 @@ int RunBenchmarkScan(int argc, char** argv) {
   if (quiet) Progress::SetEnabled(false);
   options.masks = ParseScanBenchmarkMasks(masks);
   options.aligner.method = ParseAlignMethod(method);
-  if (options.masks == ScanBenchmarkMasks::kSegmenter && options.segmenter.empty()) {
-    options.segmenter = DefaultSegmenterPath();
+  if (options.masks == ScanBenchmarkMasks::kSegmenter) {
+    options.segmenter = ResolveSegmenterName(options.segmenter);
   }
   options.aligner.refine_pose = !no_refine;
   options.aligner.respect_candidate_counts = !no_count_assignment;
@@ -291,25 +292,40 @@ int RunBenchmarkCommand(int argc, char** argv) {
                "caoa benchmark");
   app.add_option("--world", options.world_dir, "simulated world (e.g. out/val)")->required();
   app.add_option("--models", options.models_dir, "weights incl. ablations (shipped models)");
-  app.add_option("--library", options.library_dir,
-                 "CAD library (default <world>/shapenet; a ScanNet twin: the pool its world.json names)");
+  app.add_option(
+      "--library", options.library_dir,
+      "CAD library (default <world>/shapenet; a ScanNet twin: the pool its world.json names)");
   app.add_option("--work", options.work_dir, "alignment outputs");
   app.add_option("--docs", options.docs_dir, "Markdown / CSV / PNG output");
   app.add_option("--max-scans", options.max_scans, "CAOA rows: first N scans (0 = all)");
   app.add_option("--baseline-max-scans", options.baseline_max_scans,
                  "FPFH / SHOT rows: first N scans");
-  std::string segmenter = FindSegmenterPath();
-  app.add_option("--segmenter", segmenter, "segmenter model for the predicted-mask rows");
+  std::string segmenter;  // "" = the learned model on a ScanNet twin, the rule one otherwise.
+  app.add_option("--segmenter", segmenter,
+                 "segmenter for the predicted-mask rows: learned | rules | a model file (default: "
+                 "learned on a ScanNet twin, rules on a procedural world)");
   app.add_flag("--no-baselines", no_baselines, "skip FPFH and SHOT");
   app.add_flag("--no-runtime", no_runtime, "skip the runtime table");
   app.add_option("--threads", options.num_threads, "LibTorch threads (0 = all cores)");
   if (const int code = ParseCommandOptions(&app, argc, argv); code >= 0) return code;
   if (options.models_dir.empty()) options.models_dir = DefaultModelsDir();
   options.run_baselines = !no_baselines;
-  if (FileExists(segmenter)) {
-    options.segment = LoadSegmenterMasks(segmenter);
-  } else {
-    LOG(WARNING) << segmenter << " not found: the predicted-mask rows are left out";
+  const std::string segmenter_name = !segmenter.empty()      ? segmenter
+                                     : options.IsTwinWorld() ? "learned"
+                                                             : "rules";
+  std::string segmenter_path;
+  try {
+    segmenter_path = ResolveSegmenterName(segmenter_name);
+  } catch (const InputError& error) {
+    if (!segmenter.empty()) throw;  // Asked for by name: an error, not a silent omission.
+    LOG(WARNING) << error.what() << ": the predicted-mask rows are left out";
+  }
+  if (!segmenter_path.empty() && FileExists(segmenter_path)) {
+    options.segment = LoadSegmenterMasks(segmenter_path);
+    options.segmenter_name = "segmenter `" + segmenter_path + "`";
+  } else if (!segmenter_path.empty()) {
+    if (!segmenter.empty()) throw InputError(segmenter_path, "segmenter model not found");
+    LOG(WARNING) << segmenter_path << " not found: the predicted-mask rows are left out";
   }
   options.Check();  // Before the runtime worlds are generated (minutes).
   if (!no_runtime) {

@@ -453,7 +453,7 @@ ScanBenchmarkReport RunScanBenchmarkJob(const ScanBenchmarkOptions& options) {
     mask_name = "GT masks";
   } else {
     objects = LoadSegmenterMasks(options.segmenter, options.runner_up_ratio)(scene);
-    mask_name = "built-in segmenter masks";
+    mask_name = "segmenter masks (" + Basename(options.segmenter) + ")";
   }
   std::vector<std::string> candidates;
   if (!options.cad_appearances.empty()) {
