@@ -451,6 +451,16 @@ TEST(Score, PerfectIgnoredAndWrongPredictions) {
   EXPECT_EQ(m.confusion.at("03001627").at("missed:merged"), 1);
   EXPECT_EQ(m.confusion.at("04379243").at("missed:merged"), 1);
   EXPECT_EQ(m.matched_clusters, 0);
+
+  // At IoU 0.25 both halves of the chair (IoU 0.4 each) reach it: two matched clusters, but the
+  // chair is one instance found (proposal recall counts instances, at most 1), the table none.
+  const std::vector<SegmentedInstance> halves = {{{0, 1, 2, 3}, "03001627", 0.9, {}},
+                                                 {{5, 6, 7, 8}, "03001627", 0.8, {}}};
+  m = ScoreSegmentation({truth}, {halves}, /*iou_threshold=*/0.25);
+  EXPECT_EQ(m.matched_clusters, 2);
+  EXPECT_DOUBLE_EQ(m.proposal_recall, 0.5);
+  EXPECT_DOUBLE_EQ(m.per_class.at("chair").proposal_recall, 1.0);
+  EXPECT_DOUBLE_EQ(m.per_class.at("table").proposal_recall, 0.0);
 }
 
 TEST(Predictions, NyuIdsAndScanNetFormatRoundTrip) {

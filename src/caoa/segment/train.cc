@@ -509,17 +509,18 @@ SegmentationMetrics ScoreSegmentation(const std::vector<SceneTruth>& truths,
   const int tp = static_cast<int>(std::count(flags.begin(), flags.end(), true));
   metrics.precision_at_threshold = flags.empty() ? 0.0 : static_cast<double>(tp) / flags.size();
   metrics.recall_at_threshold = num_truth > 0 ? static_cast<double>(tp) / num_truth : 0.0;
-  metrics.proposal_recall =
-      num_truth > 0 ? static_cast<double>(metrics.matched_clusters) / num_truth : 0.0;
   metrics.category_accuracy =
       metrics.matched_clusters > 0 ? static_cast<double>(correct) / metrics.matched_clusters : 0.0;
   metrics.top3_accuracy = metrics.matched_clusters > 0
                               ? static_cast<double>(correct_top3) / metrics.matched_clusters
                               : 0.0;
-  // Truth instances without a cluster at the threshold (each cluster overlaps at most one so),
-  // by what became of their vertices: mostly in one cluster that holds much else too (merged),
+  // Proposal recall: the CAD truth instances that are the best overlap of some cluster at the
+  // threshold (each counted once: below IoU 0.5 several clusters may reach one instance).
+  // Truth instances without such a cluster, by what became of their vertices: mostly in one cluster that holds much else too (merged),
   // mostly in several clusters (split), or mostly in none (lost: taken for structure, or in
   // clusters too small to keep).
+  int found_truth = 0;
+  std::map<BenchmarkClass, int> found_count;
   for (size_t s = 0; s < truths.size(); ++s) {
     const size_t num_truth_instances = truths[s].instances.size();
     std::vector<bool> found(num_truth_instances, false);
@@ -533,7 +534,12 @@ SegmentationMetrics ScoreSegmentation(const std::vector<SceneTruth>& truths,
     }
     for (size_t t = 0; t < num_truth_instances; ++t) {
       const TruthInstance& truth = truths[s].instances[t];
-      if (found[t] || truth.synset.empty() || !truth.by_id) continue;
+      if (truth.synset.empty() || !truth.by_id) continue;
+      if (found[t]) {
+        ++found_truth;
+        ++found_count[BenchmarkClassOfSynset(truth.synset)];
+        continue;
+      }
       const double half = 0.5 * truth.vertices.size();
       const char* fate = best_shared[t] >= half    ? "missed:merged"
                          : total_shared[t] >= half ? "missed:split"
@@ -541,6 +547,7 @@ SegmentationMetrics ScoreSegmentation(const std::vector<SceneTruth>& truths,
       ++metrics.confusion[truth.synset][fate];
     }
   }
+  metrics.proposal_recall = num_truth > 0 ? static_cast<double>(found_truth) / num_truth : 0.0;
   metrics.benchmark_class_accuracy =
       metrics.matched_clusters > 0 ? static_cast<double>(correct_class) / metrics.matched_clusters
                                    : 0.0;
@@ -564,7 +571,7 @@ SegmentationMetrics ScoreSegmentation(const std::vector<SceneTruth>& truths,
     per.predictions = prediction_count[c];
     per.ap = AveragePrecision(class_flags, class_truth);
     per.proposal_recall =
-        class_truth > 0 ? static_cast<double>(matched_count[c]) / class_truth : 0.0;
+        class_truth > 0 ? static_cast<double>(found_count[c]) / class_truth : 0.0;
     per.accuracy =
         matched_count[c] > 0 ? static_cast<double>(correct_count[c]) / matched_count[c] : 0.0;
     if (class_truth > 0) {
