@@ -145,6 +145,14 @@ BENCHMARK(BM_ArchitectureOneObject)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond);
 
+// A training batch of `batch` benchmark objects for `net` and random 2,048-point targets.
+std::pair<torch::Tensor, torch::Tensor> TrainingBatch(const CapcmNet& net, int64_t batch) {
+  std::vector<Vector3f> centers;
+  std::vector<CompletionInput> inputs;
+  for (int i = 0; i < batch; ++i) inputs.push_back(MakeInput(200 + i));
+  return {MakeInputTensor(net->options(), inputs, &centers), torch::rand({batch, 2048, 3}) - 0.5};
+}
+
 // One AdamW step of the training loss (CapcmLoss: every level + orthogonality) per architecture.
 void BM_ArchitectureTrainingStep(benchmark::State& state) {
   SetUpTorch();
@@ -152,11 +160,7 @@ void BM_ArchitectureTrainingStep(benchmark::State& state) {
   CapcmNet net(ArchitectureNetwork(state.range(0)));
   torch::optim::AdamW optimizer(net->parameters(), torch::optim::AdamWOptions(5e-4));
   const int64_t batch = state.range(1);
-  std::vector<Vector3f> centers;
-  std::vector<CompletionInput> inputs;
-  for (int i = 0; i < batch; ++i) inputs.push_back(MakeInput(200 + i));
-  const torch::Tensor tensor = MakeInputTensor(net->options(), inputs, &centers);
-  const torch::Tensor targets = torch::rand({batch, 2048, 3}) - 0.5;
+  const auto [tensor, targets] = TrainingBatch(net, batch);
   for (auto _ : state) {
     optimizer.zero_grad();
     const torch::Tensor loss = CapcmLoss(net->forward(tensor), targets, 1.0);
@@ -191,11 +195,7 @@ void BM_TrainingStep(benchmark::State& state) {
   CapcmNet net(BenchNetwork(0));
   torch::optim::AdamW optimizer(net->parameters(), torch::optim::AdamWOptions(5e-4));
   const int64_t batch = state.range(0);
-  std::vector<Vector3f> centers;
-  std::vector<CompletionInput> inputs;
-  for (int i = 0; i < batch; ++i) inputs.push_back(MakeInput(200 + i));
-  const torch::Tensor tensor = MakeInputTensor(net->options(), inputs, &centers);
-  const torch::Tensor targets = torch::rand({batch, 2048, 3}) - 0.5;
+  const auto [tensor, targets] = TrainingBatch(net, batch);
   for (auto _ : state) {
     optimizer.zero_grad();
     const CapcmOutput output = net->forward(tensor);
