@@ -393,6 +393,8 @@ std::string CpuName() {
 BenchmarkReport RunBenchmark(const BenchmarkRunOptions& options_in) {
   options_in.Check();
   BenchmarkRunOptions options = options_in;
+  // Resolved once: for a twin, LibraryDir() reads world.json, and every row's job asks for it.
+  options.library_dir = options.LibraryDir();
   // Every predicted-mask row segments the same scans: segment each scan once.
   if (options.segment) {
     auto cache = std::make_shared<std::map<std::string, ScanObjects>>();
